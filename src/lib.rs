@@ -1,0 +1,17 @@
+//! FoulingHeatExchanger: an FMI 2.0 co-simulation FMU of a heat-pipe heat exchanger recovering heat
+//! from wood-fiber dryer exhaust while fiber dust fouls its fins (Pan et al., see `MODEL.md`).
+//!
+//! Layers, arrows pointing one way: [`fmi2`] (C ABI) → [`model`] + [`variables`] → [`physics`].
+//! Only `fmi2` contains `unsafe`.
+
+#![deny(unsafe_op_in_unsafe_fn)]
+
+pub mod fmi2;
+pub mod model;
+pub mod physics;
+pub mod variables;
+
+pub use model::{Model, ModelError, ModelWarning};
+
+/// The FMI model identifier: the name of the shared library inside the FMU and of the FMU file.
+pub const MODEL_IDENTIFIER: &str = "FoulingHeatExchanger";

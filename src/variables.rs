@@ -1,0 +1,464 @@
+//! The variable table: the one source of truth for every FMI variable.
+//!
+//! Each row gives name, value reference, causality, variability, unit, start, bounds, description and
+//! the accessors into [`Model`]. `fmu_build` writes `modelDescription.xml` from this table, the FMI
+//! layer dispatches get/set through it, and the GUID is a hash of it. Adding a variable means one row.
+
+use crate::model::Model;
+
+/// FMI 2.0 causality of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    Input,
+    Output,
+}
+
+/// FMI 2.0 variability of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// FMI 2.0 `initial` attribute.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Initial {
+    Exact,
+    Calculated,
+}
+
+/// The FMI base type of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BaseType {
+    Real,
+    Integer,
+    Boolean,
+}
+
+/// Typed accessors into the model. Outputs have no setter.
+#[derive(Clone, Copy)]
+pub enum Access {
+    Real {
+        get: fn(&Model) -> f64,
+        set: Option<fn(&mut Model, f64)>,
+    },
+    Integer {
+        get: fn(&Model) -> i32,
+        set: Option<fn(&mut Model, i32)>,
+    },
+    Boolean {
+        get: fn(&Model) -> bool,
+        set: Option<fn(&mut Model, bool)>,
+    },
+}
+
+/// One row of the variable table.
+#[derive(Clone, Copy)]
+pub struct Variable {
+    pub name: &'static str,
+    pub value_reference: u32,
+    pub causality: Causality,
+    pub variability: Variability,
+    /// Unit name as declared in [`UNITS`]; `None` for dimensionless or non-Real variables.
+    pub unit: Option<&'static str>,
+    /// Start value (for Integer and Boolean: the value as f64, 0/1 for Boolean). Outputs have none.
+    pub start: Option<f64>,
+    /// Inclusive lower bound, checked on every set.
+    pub min: Option<f64>,
+    /// Inclusive upper bound, checked on every set.
+    pub max: Option<f64>,
+    pub description: &'static str,
+    pub access: Access,
+}
+
+impl Variable {
+    /// The FMI base type, from the accessor.
+    pub fn base_type(&self) -> BaseType {
+        match self.access {
+            Access::Real { .. } => BaseType::Real,
+            Access::Integer { .. } => BaseType::Integer,
+            Access::Boolean { .. } => BaseType::Boolean,
+        }
+    }
+
+    /// FMI 2.0 `initial`: exact for parameters and inputs, calculated for outputs.
+    pub fn initial(&self) -> Initial {
+        match self.causality {
+            Causality::Output => Initial::Calculated,
+            _ => Initial::Exact,
+        }
+    }
+
+    /// The display unit of temperatures.
+    pub fn display_unit(&self) -> Option<&'static str> {
+        (self.unit == Some("K")).then_some("degC")
+    }
+}
+
+/// One unit definition: name and SI base-unit exponents (kg, m, s, A, K, mol, cd, rad).
+#[derive(Clone, Copy, Debug)]
+pub struct UnitDefinition {
+    pub name: &'static str,
+    pub kg: i32,
+    pub m: i32,
+    pub s: i32,
+    pub k: i32,
+    pub rad: i32,
+}
+
+const fn unit(name: &'static str, kg: i32, m: i32, s: i32, k: i32, rad: i32) -> UnitDefinition {
+    UnitDefinition {
+        name,
+        kg,
+        m,
+        s,
+        k,
+        rad,
+    }
+}
+
+/// Every unit a variable of the table uses, with its SI base-unit exponents.
+pub const UNITS: &[UnitDefinition] = &[
+    unit("m/s", 0, 1, -1, 0, 0),
+    unit("K", 0, 0, 0, 1, 0),
+    unit("kg/m3", 1, -3, 0, 0, 0),
+    unit("kg", 1, 0, 0, 0, 0),
+    unit("kg/s", 1, 0, -1, 0, 0),
+    unit("W", 1, 2, -3, 0, 0),
+    unit("J", 1, 2, -2, 0, 0),
+    unit("m2.K/W", -1, 0, 3, 1, 0),
+    unit("rad", 0, 0, 0, 0, 1),
+    unit("Pa", 1, -1, -2, 0, 0),
+    unit("m", 0, 1, 0, 0, 0),
+    unit("J/m2", 1, 0, -2, 0, 0),
+    unit("W/(m.K)", 1, 1, -3, -1, 0),
+    unit("K/W", -1, -2, 3, 1, 0),
+    unit("1/(Pa.s)", -1, 1, 1, 0, 0),
+];
+
+/// A Real row with getter and, for inputs and parameters, setter into a field of the model.
+macro_rules! real {
+    ($vr:expr, $name:literal, $caus:ident, $var:ident, $($field:ident).+, $unit:expr,
+     start $start:expr, min $min:expr, max $max:expr, $desc:literal) => {
+        Variable {
+            name: $name,
+            value_reference: $vr,
+            causality: Causality::$caus,
+            variability: Variability::$var,
+            unit: $unit,
+            start: Some($start),
+            min: Some($min),
+            max: Some($max),
+            description: $desc,
+            access: Access::Real {
+                get: |m| m.$($field).+,
+                set: Some(|m, v| m.$($field).+ = v),
+            },
+        }
+    };
+}
+
+/// An Integer parameter row.
+macro_rules! integer {
+    ($vr:expr, $name:literal, $($field:ident).+, start $start:expr, min $min:expr, max $max:expr, $desc:literal) => {
+        Variable {
+            name: $name,
+            value_reference: $vr,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            unit: None,
+            start: Some($start as f64),
+            min: Some($min as f64),
+            max: Some($max as f64),
+            description: $desc,
+            access: Access::Integer {
+                get: |m| m.$($field).+,
+                set: Some(|m, v| m.$($field).+ = v),
+            },
+        }
+    };
+}
+
+/// A Real output row (no setter, no start), with the bounds it is guaranteed to stay within.
+macro_rules! output {
+    ($vr:expr, $name:literal, $($field:ident).+, $unit:expr, min $min:expr, max $max:expr, $desc:literal) => {
+        Variable {
+            name: $name,
+            value_reference: $vr,
+            causality: Causality::Output,
+            variability: Variability::Continuous,
+            unit: $unit,
+            start: None,
+            min: $min,
+            max: $max,
+            description: $desc,
+            access: Access::Real {
+                get: |m| m.outputs.$($field).+,
+                set: None,
+            },
+        }
+    };
+}
+
+/// The variable table. Value references: inputs 1–99, outputs 100–199, integer parameters 200–299,
+/// real parameters 300–399.
+pub static VARIABLES: &[Variable] = &[
+    // ---- inputs -------------------------------------------------------------------------------
+    real!(1, "gas_velocity", Input, Continuous, inputs.gas_velocity, Some("m/s"),
+        start 3.0, min 0.0, max 30.0,
+        "Exhaust face velocity at the exchanger inlet (0 = no flow)"),
+    real!(2, "gas_temperature", Input, Continuous, inputs.gas_temperature, Some("K"),
+        start 353.15, min 273.15, max 473.15,
+        "Exhaust gas inlet temperature (0-200 degC, the range of the gas property fits)"),
+    real!(3, "cold_air_temperature", Input, Continuous, inputs.cold_air_temperature, Some("K"),
+        start 293.15, min 243.15, max 373.15,
+        "Fresh air inlet temperature on the condenser side"),
+    real!(4, "cold_air_velocity", Input, Continuous, inputs.cold_air_velocity, Some("m/s"),
+        start 3.0, min 0.0, max 30.0,
+        "Fresh air face velocity on the condenser side (0 = no flow)"),
+    real!(5, "dust_concentration", Input, Continuous, inputs.dust_concentration, Some("kg/m3"),
+        start 150.0e-6, min 0.0, max 0.01,
+        "Fiber dust mass concentration in the exhaust (paper: 120-180 mg/m3)"),
+    // ---- outputs ------------------------------------------------------------------------------
+    output!(100, "deposited_mass", deposited_mass, Some("kg"), min Some(0.0), max None,
+        "Total fiber deposit in the exchanger"),
+    output!(101, "deposited_mass_center", deposited_mass_center, Some("kg"), min Some(0.0), max None,
+        "Deposit on the central windward zones (fin band in front of each tube)"),
+    output!(102, "deposited_mass_edge", deposited_mass_edge, Some("kg"), min Some(0.0), max None,
+        "Deposit on the rest of the fins (leading edges outside the central band)"),
+    output!(103, "recovered_heat", recovered_heat, Some("W"), min None, max None,
+        "Heat rate transferred from the exhaust to the fresh air"),
+    output!(104, "recovered_energy", recovered_energy, Some("J"), min None, max None,
+        "Integral of recovered_heat since the start time"),
+    output!(105, "gas_outlet_temperature", gas_outlet_temperature, Some("K"), min None, max None,
+        "Exhaust outlet temperature (energy balance)"),
+    output!(106, "cold_air_outlet_temperature", cold_air_outlet_temperature, Some("K"), min None, max None,
+        "Fresh air outlet temperature (energy balance)"),
+    output!(107, "fouling_resistance", fouling_resistance, Some("m2.K/W"), min Some(0.0), max None,
+        "Area-mean gas-side fouling resistance of the deposit"),
+    output!(108, "effectiveness", effectiveness, None, min Some(0.0), max Some(1.0),
+        "Exchanger effectiveness Q / (C_min (T_gas,in - T_cold,in))"),
+    output!(109, "sticking_fraction", sticking_fraction, None, min Some(0.0), max Some(1.0),
+        "Fraction of impacting particles that stay, central windward zone of the front row"),
+    output!(110, "critical_velocity", critical_velocity, Some("m/s"), min Some(0.0), max None,
+        "Critical normal rebound velocity of the mass-mean particle (MODEL.md 3)"),
+    output!(111, "critical_angle", critical_angle, Some("rad"), min Some(0.0), max None,
+        "Critical impact angle from the wall normal (MODEL.md 4)"),
+    output!(112, "pressure_drop", pressure_drop, Some("Pa"), min Some(0.0), max None,
+        "Gas-side pressure drop across the tube bank, rising with the deposit"),
+    output!(113, "impact_velocity", impact_velocity, Some("m/s"), min Some(0.0), max None,
+        "Mean stagnation-line impact speed of the mass-mean particle on the tube front"),
+    output!(114, "collision_efficiency", collision_efficiency, None, min Some(0.0), max Some(1.0),
+        "Israel-Rosner collision efficiency of the mass-mean particle on a tube"),
+    output!(115, "deposition_rate", deposition_rate, Some("kg/s"), min Some(0.0), max None,
+        "Current fiber deposition rate in the whole exchanger"),
+    output!(116, "deposit_thickness", deposit_thickness, Some("m"), min Some(0.0), max None,
+        "Deposit thickness on the central windward zone (capped at half the fin gap)"),
+    output!(117, "blocked_fraction", blocked_fraction, None, min Some(0.0), max Some(1.0),
+        "Fraction of the fin gap closed by the deposit in the central windward zone (1 = blocked)"),
+    // ---- integer parameters -------------------------------------------------------------------
+    integer!(200, "fidelity", params.fidelity, start 0, min 0, max 2,
+        "Fidelity level (MODEL.md 9): 0 lumped"),
+    integer!(201, "fin_type", params.fin_type, start 1, min 1, max 2,
+        "Fin type: 1 rectangular plate fin, 2 H fin (slot through the centre)"),
+    integer!(202, "tube_rows", params.tube_rows, start 4, min 1, max 20,
+        "Number of heat-pipe rows in the gas direction"),
+    integer!(203, "tubes_per_row", params.tubes_per_row, start 8, min 1, max 200,
+        "Number of heat pipes per row"),
+    // ---- real parameters: particle and wall (paper Table 1) ----------------------------------
+    real!(300, "particle_density", Parameter, Fixed, params.particle_density, Some("kg/m3"),
+        start 500.0, min 100.0, max 1500.0, "Fiber density (paper Table 1)"),
+    real!(301, "particle_modulus", Parameter, Fixed, params.particle_modulus, Some("Pa"),
+        start 37.7e6, min 1.0e5, max 1.0e11, "Fiber relaxation modulus E1 (paper Table 1)"),
+    real!(302, "particle_poisson_ratio", Parameter, Fixed, params.particle_poisson_ratio, None,
+        start 0.4, min 0.0, max 0.499, "Fiber Poisson ratio (paper Table 1)"),
+    real!(303, "wall_modulus", Parameter, Fixed, params.wall_modulus, Some("Pa"),
+        start 230.0e6, min 1.0e5, max 1.0e12, "Wall elastic modulus E2 (paper Table 1)"),
+    real!(304, "wall_poisson_ratio", Parameter, Fixed, params.wall_poisson_ratio, None,
+        start 0.3, min 0.0, max 0.499, "Wall Poisson ratio (paper Table 1)"),
+    real!(305, "friction_coefficient", Parameter, Fixed, params.friction_coefficient, None,
+        start 0.1, min 0.0, max 1.0, "Effective friction coefficient f* (paper Table 1)"),
+    real!(306, "damping_factor", Parameter, Fixed, params.damping_factor, None,
+        start 0.1, min 0.0, max 1.0, "Hysteresis damping factor chi (paper 3.2)"),
+    real!(307, "approach_adhesion_energy", Parameter, Fixed, params.approach_adhesion_energy, Some("J/m2"),
+        start 0.05, min 0.0, max 1.0, "Surface energy omega1 on approach (MODEL.md 2)"),
+    real!(308, "separation_adhesion_energy", Parameter, Fixed, params.separation_adhesion_energy, Some("J/m2"),
+        start 0.5, min 0.0, max 5.0, "Surface energy omega2 on separation (MODEL.md 2)"),
+    real!(309, "shape_exponent", Parameter, Fixed, params.shape_exponent, None,
+        start 1.0, min 0.0, max 2.0, "Exponent k of the slender-shape correction psi = (1.5 AR)^k (MODEL.md 2)"),
+    real!(310, "contact_time_coefficient", Parameter, Fixed, params.contact_time_coefficient, None,
+        start 1.0, min 0.1, max 10.0, "Correction coefficient a of the contact time (paper 2.3)"),
+    real!(311, "aspect_ratio", Parameter, Fixed, params.aspect_ratio, None,
+        start 2.0, min 1.0, max 4.0, "Fiber aspect ratio length/width (paper: below 4)"),
+    real!(312, "particle_size_min", Parameter, Fixed, params.particle_size_min, Some("m"),
+        start 95.0e-6, min 10.0e-6, max 1.0e-3, "Smallest transverse fiber size (160 mesh)"),
+    real!(313, "particle_size_max", Parameter, Fixed, params.particle_size_max, Some("m"),
+        start 200.0e-6, min 10.0e-6, max 1.0e-3, "Largest transverse fiber size (80 mesh)"),
+    real!(314, "turbulence_intensity", Parameter, Fixed, params.turbulence_intensity, None,
+        start 0.1, min 0.0, max 0.5, "Gas turbulence intensity spreading the impact speed (MODEL.md 5)"),
+    // ---- real parameters: geometry -------------------------------------------------------------
+    real!(320, "tube_outer_diameter", Parameter, Fixed, params.tube_outer_diameter, Some("m"),
+        start 0.025, min 0.005, max 0.1, "Heat-pipe outer diameter"),
+    real!(321, "fin_side", Parameter, Fixed, params.fin_side, Some("m"),
+        start 0.06, min 0.01, max 0.3, "Side of the square plate fin (= transverse tube pitch)"),
+    real!(322, "fin_thickness", Parameter, Fixed, params.fin_thickness, Some("m"),
+        start 0.001, min 0.0001, max 0.005, "Fin thickness"),
+    real!(323, "fin_pitch", Parameter, Fixed, params.fin_pitch, Some("m"),
+        start 0.008, min 0.001, max 0.05, "Fin pitch along the pipe"),
+    real!(324, "fin_conductivity", Parameter, Fixed, params.fin_conductivity, Some("W/(m.K)"),
+        start 45.0, min 1.0, max 400.0, "Fin material thermal conductivity (steel)"),
+    real!(325, "evaporator_length", Parameter, Fixed, params.evaporator_length, Some("m"),
+        start 0.6, min 0.05, max 5.0, "Finned length of each heat pipe in the exhaust duct"),
+    real!(326, "condenser_length", Parameter, Fixed, params.condenser_length, Some("m"),
+        start 0.6, min 0.05, max 5.0, "Finned length of each heat pipe in the fresh-air duct"),
+    real!(327, "slot_width", Parameter, Fixed, params.slot_width, Some("m"),
+        start 0.008, min 0.001, max 0.05, "Width of the H-fin slot (fin_type 2)"),
+    real!(328, "heat_pipe_resistance", Parameter, Fixed, params.heat_pipe_resistance, Some("K/W"),
+        start 0.02, min 0.0, max 10.0, "Internal thermal resistance of one heat pipe (evaporation + condensation)"),
+    real!(329, "ambient_pressure", Parameter, Fixed, params.ambient_pressure, Some("Pa"),
+        start 101325.0, min 50000.0, max 200000.0, "Absolute pressure of both gas streams"),
+    // ---- real parameters: deposit --------------------------------------------------------------
+    real!(340, "deposit_density", Parameter, Fixed, params.deposit_density, Some("kg/m3"),
+        start 150.0, min 10.0, max 1500.0, "Bulk density of the fiber deposit mat (MODEL.md 7)"),
+    real!(341, "deposit_conductivity", Parameter, Fixed, params.deposit_conductivity, Some("W/(m.K)"),
+        start 0.07, min 0.01, max 1.0, "Thermal conductivity of the deposit mat (MODEL.md 7)"),
+    real!(342, "removal_coefficient", Parameter, Fixed, params.removal_coefficient, Some("1/(Pa.s)"),
+        start 2.0e-5, min 0.0, max 1.0, "Kern-Seaton removal coefficient B: removal rate B tau_w m (MODEL.md 7)"),
+];
+
+/// The row with this value reference, whatever its type.
+pub fn by_value_reference(value_reference: u32) -> Option<&'static Variable> {
+    VARIABLES
+        .iter()
+        .find(|v| v.value_reference == value_reference)
+}
+
+/// The row with this name.
+pub fn by_name(name: &str) -> Option<&'static Variable> {
+    VARIABLES.iter().find(|v| v.name == name)
+}
+
+/// FNV-1a 64-bit hash, used for the GUID and for state-byte checks.
+pub fn fnv1a64(seed: u64, bytes: &[u8]) -> u64 {
+    bytes.iter().fold(seed, |hash, &b| {
+        (hash ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// A 128-bit fingerprint of the table: every name, reference, type, causality, variability, unit,
+/// start and bound. Changing any row changes the GUID.
+fn table_fingerprint() -> (u64, u64) {
+    let mut text = String::new();
+    for v in VARIABLES {
+        text.push_str(&format!(
+            "{}|{}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?};",
+            v.name,
+            v.value_reference,
+            v.base_type(),
+            v.causality,
+            v.variability,
+            v.unit,
+            v.start.map(f64::to_bits),
+            v.min.map(f64::to_bits),
+            v.max.map(f64::to_bits),
+        ));
+    }
+    let a = fnv1a64(FNV_OFFSET, text.as_bytes());
+    let b = fnv1a64(a ^ 0x9e37_79b9_7f4a_7c15, text.as_bytes());
+    (a, b)
+}
+
+/// The model's GUID, derived from the table, in the `{8-4-4-4-12}` form.
+pub fn guid() -> String {
+    let (a, b) = table_fingerprint();
+    format!(
+        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+        a >> 32,
+        (a >> 16) & 0xffff,
+        a & 0xffff,
+        b >> 48,
+        b & 0xffff_ffff_ffff
+    )
+}
+
+/// Checks a value the host wants to set: finite, within the declared bounds, and supported by the
+/// model (see [`Model::check_supported`]). The message names the variable, the value and the bounds.
+pub fn check_value(variable: &Variable, value: f64) -> Result<(), String> {
+    if !value.is_finite() {
+        return Err(format!(
+            "{} = {value} is not a finite number",
+            variable.name
+        ));
+    }
+    let lo = variable.min.unwrap_or(f64::NEG_INFINITY);
+    let hi = variable.max.unwrap_or(f64::INFINITY);
+    if value < lo || value > hi {
+        return Err(format!(
+            "{} = {value} is outside its declared range [{lo}, {hi}]",
+            variable.name
+        ));
+    }
+    Model::check_supported(variable.name, value)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::HashSet;
+
+    #[test]
+    fn value_references_and_names_are_unique() {
+        let refs: HashSet<u32> = VARIABLES.iter().map(|v| v.value_reference).collect();
+        let names: HashSet<&str> = VARIABLES.iter().map(|v| v.name).collect();
+        assert_eq!(refs.len(), VARIABLES.len());
+        assert_eq!(names.len(), VARIABLES.len());
+    }
+
+    #[test]
+    fn every_unit_is_defined_and_starts_lie_within_bounds() {
+        for v in VARIABLES {
+            if let Some(u) = v.unit {
+                assert!(UNITS.iter().any(|d| d.name == u), "{}: unit {u}", v.name);
+            }
+            if let (Some(s), Some(lo), Some(hi)) = (v.start, v.min, v.max) {
+                assert!(
+                    lo <= s && s <= hi,
+                    "{}: start {s} outside [{lo}, {hi}]",
+                    v.name
+                );
+            }
+            assert_eq!(
+                v.start.is_none(),
+                v.causality == Causality::Output,
+                "{}",
+                v.name
+            );
+        }
+    }
+
+    #[test]
+    fn start_values_are_what_a_new_model_holds() {
+        let model = Model::new();
+        for v in VARIABLES.iter().filter(|v| v.start.is_some()) {
+            let value = match v.access {
+                Access::Real { get, .. } => get(&model),
+                Access::Integer { get, .. } => f64::from(get(&model)),
+                Access::Boolean { get, .. } => f64::from(u8::from(get(&model))),
+            };
+            assert_eq!(Some(value), v.start, "{}", v.name);
+        }
+    }
+
+    #[test]
+    fn guid_is_stable_and_well_formed() {
+        let g = guid();
+        assert_eq!(g, guid());
+        assert_eq!(g.len(), 38);
+        assert!(g.starts_with('{') && g.ends_with('}'));
+    }
+}
