@@ -3,6 +3,13 @@
 //! Host-free: nothing here knows about FMI. The FMI layer reads and writes fields only through the
 //! variable table (`crate::variables`) and calls the methods below.
 
+use crate::physics::contact::ContactProperties;
+use crate::physics::deposit::kern_seaton_step;
+use crate::physics::exchanger::{BankGeometry, FinType};
+use crate::physics::lumped::{
+    Conditions, ExchangerDesign, HeatState, LumpedExchanger, OperatingPoint, CENTER, EDGE, ZONES,
+};
+use crate::physics::particle::SizeDistribution;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -38,6 +45,7 @@ pub struct Parameters {
     pub slot_width: f64,
     pub heat_pipe_resistance: f64,
     pub ambient_pressure: f64,
+    pub slot_heat_transfer_factor: f64,
     pub deposit_density: f64,
     pub deposit_conductivity: f64,
     pub removal_coefficient: f64,
@@ -139,14 +147,14 @@ pub struct Model {
     pub outputs: Outputs,
     /// Current simulation time, s.
     time: f64,
-    /// Deposit mass per zone of the exchanger, kg (layout set by the fidelity level).
-    zone_mass: Vec<f64>,
+    /// Deposit mass per zone of the exchanger (central windward, rest), kg.
+    zone_mass: [f64; ZONES],
     /// Zones whose blocking was already reported.
-    blocked_reported: Vec<bool>,
+    blocked_reported: [bool; ZONES],
     /// Whether the algebraic outputs must be recomputed (inputs changed since the last step).
     outputs_stale: bool,
     /// Derived, parameter-only quantities; `None` before initialization.
-    plan: Option<crate::physics::plan::Plan>,
+    plan: Option<LumpedExchanger>,
 }
 
 impl Default for Model {
@@ -163,8 +171,8 @@ impl Model {
             inputs: Inputs::default(),
             outputs: Outputs::default(),
             time: 0.0,
-            zone_mass: Vec::new(),
-            blocked_reported: Vec::new(),
+            zone_mass: [0.0; ZONES],
+            blocked_reported: [false; ZONES],
             outputs_stale: true,
             plan: None,
         };
@@ -207,30 +215,152 @@ impl Model {
     }
 }
 
-// TEMPORARY bodies while the physics is written (replaced before the first landing).
+/// Names of the zones, for messages.
+const ZONE_NAMES: [&str; ZONES] = ["central windward", "rest of the fin"];
+
 impl Model {
-    /// Checks the parameters together, derives the plan and computes the outputs at `start_time`, s.
+    /// The exchanger and dust design described by the parameters (SI units throughout).
+    pub fn design(&self) -> Result<ExchangerDesign, ModelError> {
+        let p = &self.params;
+        let fin_type = match p.fin_type {
+            1 => FinType::Rectangular,
+            2 => FinType::H,
+            other => {
+                return Err(ModelError::InvalidParameters(format!(
+                    "fin_type = {other} is neither 1 nor 2"
+                )))
+            }
+        };
+        let positive = |name: &str, value: i32| {
+            usize::try_from(value)
+                .ok()
+                .filter(|&n| n > 0)
+                .ok_or_else(|| {
+                    ModelError::InvalidParameters(format!("{name} = {value} must be at least 1"))
+                })
+        };
+        let side = |finned_length: f64| -> Result<BankGeometry, ModelError> {
+            Ok(BankGeometry {
+                fin_type,
+                tube_diameter: p.tube_outer_diameter,
+                fin_side: p.fin_side,
+                fin_thickness: p.fin_thickness,
+                fin_pitch: p.fin_pitch,
+                slot_width: p.slot_width,
+                finned_length,
+                tubes_per_row: positive("tubes_per_row", p.tubes_per_row)?,
+                rows: positive("tube_rows", p.tube_rows)?,
+            })
+        };
+        Ok(ExchangerDesign {
+            contact: ContactProperties {
+                particle_modulus: p.particle_modulus,
+                particle_poisson_ratio: p.particle_poisson_ratio,
+                wall_modulus: p.wall_modulus,
+                wall_poisson_ratio: p.wall_poisson_ratio,
+                friction_coefficient: p.friction_coefficient,
+                damping_factor: p.damping_factor,
+                approach_adhesion_energy: p.approach_adhesion_energy,
+                separation_adhesion_energy: p.separation_adhesion_energy,
+                shape_exponent: p.shape_exponent,
+                contact_time_coefficient: p.contact_time_coefficient,
+            },
+            particle_density: p.particle_density,
+            aspect_ratio: p.aspect_ratio,
+            sizes: SizeDistribution {
+                size_min: p.particle_size_min,
+                size_max: p.particle_size_max,
+            },
+            turbulence_intensity: p.turbulence_intensity,
+            evaporator: side(p.evaporator_length)?,
+            condenser: side(p.condenser_length)?,
+            fin_conductivity: p.fin_conductivity,
+            heat_pipe_resistance: p.heat_pipe_resistance,
+            pressure: p.ambient_pressure,
+            deposit_density: p.deposit_density,
+            deposit_conductivity: p.deposit_conductivity,
+            removal_coefficient: p.removal_coefficient,
+            slot_heat_transfer_factor: p.slot_heat_transfer_factor,
+        })
+    }
+
+    /// Checks the parameters together, derives the exchanger and computes the outputs at
+    /// `start_time` (s) with a clean exchanger.
     pub fn initialize(&mut self, start_time: f64) -> Result<(), ModelError> {
+        if !start_time.is_finite() {
+            return Err(ModelError::InvalidParameters(format!(
+                "start time {start_time} s is not finite"
+            )));
+        }
+        Self::check_supported("fidelity", f64::from(self.params.fidelity))
+            .map_err(ModelError::InvalidParameters)?;
+        let exchanger =
+            LumpedExchanger::new(self.design()?).map_err(ModelError::InvalidParameters)?;
+        self.plan = Some(exchanger);
         self.time = start_time;
-        self.plan = Some(crate::physics::plan::Plan {});
+        self.zone_mass = [0.0; ZONES];
+        self.blocked_reported = [false; ZONES];
+        self.outputs = Outputs::default();
+        self.outputs_stale = true;
         self.refresh_outputs();
         Ok(())
     }
 
-    /// Advances the model by `h` seconds with the inputs held constant.
+    fn conditions(&self) -> Conditions {
+        let i = &self.inputs;
+        Conditions {
+            gas_velocity: i.gas_velocity,
+            gas_temperature: i.gas_temperature,
+            cold_velocity: i.cold_air_velocity,
+            cold_temperature: i.cold_air_temperature,
+            dust_concentration: i.dust_concentration,
+        }
+    }
+
+    /// Advances the model by `h` seconds with the inputs held constant (zero-order hold).
+    ///
+    /// The deposit follows the exact Kern–Seaton solution over the step (MODEL.md §7), capped at the
+    /// blocked gap; the recovered energy integrates the heat rate over the step with Simpson's rule
+    /// on the exact deposit trajectory, so any step size is stable and the 5-h experiment in one
+    /// step agrees with fine steps.
     pub fn step(&mut self, h: f64) -> Result<Option<ModelWarning>, ModelError> {
         if !(h.is_finite() && h > 0.0) {
             return Err(ModelError::InvalidStepSize(h));
         }
-        if self.plan.is_none() {
-            return Err(ModelError::NotInitialized);
-        }
+        let exchanger = self.plan.as_ref().ok_or(ModelError::NotInitialized)?;
+        let op = exchanger.operating_point(&self.conditions());
+        let start = self.zone_mass;
+        let mass_after = |dt: f64| -> [f64; ZONES] {
+            std::array::from_fn(|z| {
+                kern_seaton_step(start[z], op.deposition_rate[z], op.removal_rate[z], dt)
+                    .min(exchanger.zone_capacity[z].max(start[z]))
+            })
+        };
+        let middle = mass_after(0.5 * h);
+        let end = mass_after(h);
+        let heat_at = |m: &[f64; ZONES]| exchanger.heat(&op, m).balance.heat_rate;
+        let energy = h / 6.0 * (heat_at(&start) + 4.0 * heat_at(&middle) + heat_at(&end));
+        let final_state = exchanger.heat(&op, &end);
+
+        self.zone_mass = end;
         self.time += h;
-        self.outputs.deposited_mass += self.inputs.dust_concentration * h;
-        self.outputs.recovered_energy += self.outputs.recovered_heat * h;
-        self.outputs_stale = true;
-        self.refresh_outputs();
-        Ok(None)
+        self.outputs.recovered_energy += energy;
+        let warning = self.newly_blocked_zone();
+        self.write_outputs(&op, &final_state);
+        self.outputs_stale = false;
+        Ok(warning)
+    }
+
+    /// The first zone that has just reached its blocked capacity, reported once.
+    fn newly_blocked_zone(&mut self) -> Option<ModelWarning> {
+        let capacity = self.plan.as_ref()?.zone_capacity;
+        let zone =
+            (0..ZONES).find(|&z| !self.blocked_reported[z] && self.zone_mass[z] >= capacity[z])?;
+        self.blocked_reported[zone] = true;
+        Some(ModelWarning::PassageBlocked {
+            zone: ZONE_NAMES[zone].to_string(),
+            time: self.time,
+        })
     }
 
     /// Recomputes the algebraic outputs from the current inputs and deposit, if they are stale.
@@ -238,13 +368,69 @@ impl Model {
         if !self.outputs_stale {
             return;
         }
-        self.outputs.recovered_heat =
-            1000.0 * (self.inputs.gas_temperature - self.inputs.cold_air_temperature);
+        let Some(exchanger) = self.plan.as_ref() else {
+            return;
+        };
+        let op = exchanger.operating_point(&self.conditions());
+        let state = exchanger.heat(&op, &self.zone_mass);
+        self.write_outputs(&op, &state);
         self.outputs_stale = false;
     }
 
-    /// Checks a restored (deserialized) model for consistency with its own parameters.
+    fn write_outputs(&mut self, op: &OperatingPoint, state: &HeatState) {
+        let Some(exchanger) = self.plan.as_ref() else {
+            return;
+        };
+        let o = &mut self.outputs;
+        o.deposited_mass_center = self.zone_mass[CENTER];
+        o.deposited_mass_edge = self.zone_mass[EDGE];
+        o.deposited_mass = self.zone_mass.iter().sum();
+        o.recovered_heat = state.balance.heat_rate;
+        o.gas_outlet_temperature = state.balance.gas_outlet_temperature;
+        o.cold_air_outlet_temperature = state.balance.cold_outlet_temperature;
+        o.effectiveness = state.balance.effectiveness;
+        o.fouling_resistance = state.fouling_resistance;
+        o.sticking_fraction = op.sticking_fraction;
+        o.collision_efficiency = op.collision_efficiency;
+        o.impact_velocity = op.impact_velocity;
+        o.critical_velocity = exchanger.criteria.critical_velocity;
+        o.critical_angle = exchanger.criteria.critical_angle;
+        o.pressure_drop = state.pressure_drop;
+        o.deposition_rate = (0..ZONES)
+            .filter(|&z| self.zone_mass[z] < exchanger.zone_capacity[z])
+            .map(|z| op.deposition_rate[z])
+            .sum();
+        o.deposit_thickness = state.thickness[CENTER];
+        let half_gap = 0.5 * exchanger.design.evaporator.fin_gap();
+        o.blocked_fraction = (state.thickness[CENTER] / half_gap).clamp(0.0, 1.0);
+    }
+
+    /// Checks a restored (deserialized) model: its derived exchanger must be the one its own
+    /// parameters give, and its state finite and non-negative.
     pub fn check_restored(&self) -> Result<(), ModelError> {
+        if !self.time.is_finite() {
+            return Err(ModelError::InvalidState(format!(
+                "time {} is not finite",
+                self.time
+            )));
+        }
+        if let Some(m) = self
+            .zone_mass
+            .iter()
+            .find(|m| !(m.is_finite() && **m >= 0.0))
+        {
+            return Err(ModelError::InvalidState(format!(
+                "deposit mass {m} kg is not finite and non-negative"
+            )));
+        }
+        if let Some(plan) = &self.plan {
+            let rebuilt = LumpedExchanger::new(self.design()?).map_err(ModelError::InvalidState)?;
+            if &rebuilt != plan {
+                return Err(ModelError::InvalidState(
+                    "derived exchanger does not match the parameters".into(),
+                ));
+            }
+        }
         Ok(())
     }
 }

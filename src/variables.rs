@@ -298,7 +298,7 @@ pub static VARIABLES: &[Variable] = &[
     real!(313, "particle_size_max", Parameter, Fixed, params.particle_size_max, Some("m"),
         start 200.0e-6, min 10.0e-6, max 1.0e-3, "Largest transverse fiber size (80 mesh)"),
     real!(314, "turbulence_intensity", Parameter, Fixed, params.turbulence_intensity, None,
-        start 0.1, min 0.0, max 0.5, "Gas turbulence intensity spreading the impact speed (MODEL.md 5)"),
+        start 0.15, min 0.0, max 0.5, "Gas turbulence intensity spreading the impact speed (MODEL.md 5; 0.15: tube-bank turbulence, see README)"),
     // ---- real parameters: geometry -------------------------------------------------------------
     real!(320, "tube_outer_diameter", Parameter, Fixed, params.tube_outer_diameter, Some("m"),
         start 0.025, min 0.005, max 0.1, "Heat-pipe outer diameter"),
@@ -320,6 +320,8 @@ pub static VARIABLES: &[Variable] = &[
         start 0.02, min 0.0, max 10.0, "Internal thermal resistance of one heat pipe (evaporation + condensation)"),
     real!(329, "ambient_pressure", Parameter, Fixed, params.ambient_pressure, Some("Pa"),
         start 101325.0, min 50000.0, max 200000.0, "Absolute pressure of both gas streams"),
+    real!(330, "slot_heat_transfer_factor", Parameter, Fixed, params.slot_heat_transfer_factor, None,
+        start 1.1, min 0.5, max 2.0, "H-fin gas-side film coefficient relative to the plate fin's (fin_type 2; slot edges restart the boundary layer)"),
     // ---- real parameters: deposit --------------------------------------------------------------
     real!(340, "deposit_density", Parameter, Fixed, params.deposit_density, Some("kg/m3"),
         start 150.0, min 10.0, max 1500.0, "Bulk density of the fiber deposit mat (MODEL.md 7)"),

@@ -1,2 +1,9 @@
-//! Pure physics (MODEL.md): no FFI, no unsafe, no state. Functions take numbers and return numbers.
-pub mod plan;
+//! Pure physics (MODEL.md): no FFI, no unsafe, no time-varying state. Functions take numbers and
+//! return numbers; only [`crate::model::Model`] holds what changes over time.
+pub mod contact;
+pub mod deposit;
+pub mod exchanger;
+pub mod gas;
+pub mod impaction;
+pub mod lumped;
+pub mod particle;

@@ -1,0 +1,95 @@
+//! Deposit growth (Kern–Seaton), thickness, wall shear and fouling resistance (MODEL.md §7).
+
+/// Exact Kern–Seaton step (MODEL.md §7): dm/dt = ṁ_dep − k m with k = B τ_w held over the step,
+/// m(t+h) = m e^{−kh} + ṁ_dep h (1 − e^{−kh})/(kh), which is m_∞ + (m − m_∞) e^{−kh} for k > 0 and
+/// m + ṁ_dep h for k → 0, stable for any h. `mass` kg, `deposition_rate` kg/s, `removal_rate` k in
+/// 1/s, `step` h in s; returns kg.
+pub fn kern_seaton_step(mass: f64, deposition_rate: f64, removal_rate: f64, step: f64) -> f64 {
+    let x = removal_rate * step;
+    let growth_factor = if x > 0.0 { -(-x).exp_m1() / x } else { 1.0 };
+    mass * (-x).exp() + deposition_rate * step * growth_factor
+}
+
+/// Deposit thickness δ_f = m / (ρ_dep A) (MODEL.md §7). `mass` kg, `density` kg/m³, `area` m²; m.
+pub fn deposit_thickness(mass: f64, density: f64, area: f64) -> f64 {
+    mass / (density * area)
+}
+
+/// Fouling resistance of a plane deposit layer R_f = δ_f / k_dep (MODEL.md §7).
+/// `thickness` m, `conductivity` W/(m·K); returns m²·K/W.
+pub fn fouling_resistance(thickness: f64, conductivity: f64) -> f64 {
+    thickness / conductivity
+}
+
+/// Gas-side film coefficient with a fouling layer, h_eff = 1/(1/h + R_f) (MODEL.md §7). W/(m²·K).
+pub fn fouled_film_coefficient(film_coefficient: f64, fouling_resistance: f64) -> f64 {
+    if film_coefficient <= 0.0 {
+        return 0.0;
+    }
+    film_coefficient / (1.0 + film_coefficient * fouling_resistance)
+}
+
+/// Mean wall shear stress on fins of depth `fin_depth` (m) in the gap flow of speed `velocity`
+/// (m/s): laminar developing plate, τ_w = ½ ρ u² · 1.328 Re_L^{−1/2} (MODEL.md §7 "wall shear from
+/// the local velocity"). `density` kg/m³, `viscosity` Pa·s; returns Pa.
+pub fn wall_shear_stress(density: f64, velocity: f64, viscosity: f64, fin_depth: f64) -> f64 {
+    if velocity <= 0.0 {
+        return 0.0;
+    }
+    let reynolds = density * velocity * fin_depth / viscosity;
+    0.5 * density * velocity * velocity * 1.328 / reynolds.sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn kern_seaton_step_is_exact_and_splits() {
+        let (m0, rate, k) = (0.1, 2e-6, 1e-5);
+        let whole = kern_seaton_step(m0, rate, k, 36_000.0);
+        let m_inf = rate / k;
+        assert_relative_eq!(
+            whole,
+            m_inf + (m0 - m_inf) * (-k * 36_000.0f64).exp(),
+            max_relative = 1e-13
+        );
+        let mut split = m0;
+        for _ in 0..3600 {
+            split = kern_seaton_step(split, rate, k, 10.0);
+        }
+        assert_relative_eq!(split, whole, max_relative = 1e-11);
+    }
+
+    #[test]
+    fn kern_seaton_without_removal_grows_linearly_and_approaches_the_asymptote_with_it() {
+        assert_relative_eq!(
+            kern_seaton_step(0.5, 1e-6, 0.0, 1e4),
+            0.51,
+            max_relative = 1e-14
+        );
+        assert_relative_eq!(
+            kern_seaton_step(0.5, 1e-6, 1e-300, 1e4),
+            0.51,
+            max_relative = 1e-12
+        );
+        assert_relative_eq!(
+            kern_seaton_step(0.0, 1e-6, 1e-3, 1e9),
+            1e-3,
+            max_relative = 1e-12
+        );
+        assert_eq!(kern_seaton_step(0.0, 1e-6, 1e-3, f64::MAX), 1e-3);
+    }
+
+    #[test]
+    fn fouled_film_coefficient_limits() {
+        assert_relative_eq!(fouled_film_coefficient(50.0, 0.0), 50.0);
+        assert_relative_eq!(
+            fouled_film_coefficient(50.0, 0.02),
+            25.0,
+            max_relative = 1e-12
+        );
+        assert_eq!(fouled_film_coefficient(0.0, 0.02), 0.0);
+    }
+}

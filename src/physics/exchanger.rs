@@ -1,0 +1,349 @@
+//! The finned heat-pipe exchanger: geometry, gas-side film coefficient, fin efficiency, row and
+//! bank effectiveness, heat balance and pressure drop (MODEL.md §8).
+
+use std::f64::consts::PI;
+
+/// Fin type (MODEL.md §6).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum FinType {
+    /// Square plate fin around each pipe.
+    Rectangular,
+    /// The same plate cut by a slot of `slot_width` through the centre, aligned with the flow.
+    H,
+}
+
+/// Geometry of one side (evaporator or condenser) of the finned pipe bank.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BankGeometry {
+    pub fin_type: FinType,
+    /// Pipe outer diameter D, m.
+    pub tube_diameter: f64,
+    /// Square fin side W = transverse and longitudinal pipe pitch, m.
+    pub fin_side: f64,
+    /// Fin thickness t, m.
+    pub fin_thickness: f64,
+    /// Fin pitch p, m.
+    pub fin_pitch: f64,
+    /// H-fin slot width b, m (unused for rectangular fins).
+    pub slot_width: f64,
+    /// Finned pipe length on this side, m.
+    pub finned_length: f64,
+    pub tubes_per_row: usize,
+    pub rows: usize,
+}
+
+impl BankGeometry {
+    /// Number of fins per pipe on this side (L/p, kept real so geometry is smooth in L).
+    pub fn fins_per_pipe(&self) -> f64 {
+        self.finned_length / self.fin_pitch
+    }
+
+    /// Free gap between two fins, p − t, m.
+    pub fn fin_gap(&self) -> f64 {
+        self.fin_pitch - self.fin_thickness
+    }
+
+    /// Face area of the duct on this side, A_face = n_tubes W L, m².
+    pub fn face_area(&self) -> f64 {
+        self.tubes_per_row as f64 * self.fin_side * self.finned_length
+    }
+
+    /// Ratio of the minimum free-flow area to the face area of a clean bank,
+    /// σ = (1 − D/W)(1 − t/p), reduced by a deposit of mean thickness `deposit_thickness` (m) on
+    /// both faces of every fin; never below 1 % of the clean value (a blocked bank stays finite).
+    pub fn free_area_ratio(&self, deposit_thickness: f64) -> f64 {
+        let clean_gap = self.fin_gap();
+        let gap = (clean_gap - 2.0 * deposit_thickness).max(0.01 * clean_gap);
+        (1.0 - self.tube_diameter / self.fin_side) * gap / self.fin_pitch
+    }
+
+    /// Fin face area of one fin (both faces), m²: 2(W² − πD²/4), less the slot b(W − D) for H fins.
+    pub fn fin_area_per_fin(&self) -> f64 {
+        let plate = self.fin_side * self.fin_side - PI * self.tube_diameter.powi(2) / 4.0;
+        let slot = match self.fin_type {
+            FinType::Rectangular => 0.0,
+            FinType::H => self.slot_width * (self.fin_side - self.tube_diameter),
+        };
+        2.0 * (plate - slot)
+    }
+
+    /// Fin area of the whole side, m².
+    pub fn fin_area(&self) -> f64 {
+        self.pipes() * self.fins_per_pipe() * self.fin_area_per_fin()
+    }
+
+    /// Total gas-side area of the whole side (fins + bare pipe between fins), m².
+    pub fn total_area(&self) -> f64 {
+        let bare_per_pipe =
+            PI * self.tube_diameter * self.finned_length * self.fin_gap() / self.fin_pitch;
+        self.fin_area() + self.pipes() * bare_per_pipe
+    }
+
+    /// Number of pipes n_rows × n_tubes.
+    pub fn pipes(&self) -> f64 {
+        (self.rows * self.tubes_per_row) as f64
+    }
+
+    /// Equivalent radial fin height for Briggs–Young, l = (W − D)/2, m.
+    pub fn fin_height(&self) -> f64 {
+        0.5 * (self.fin_side - self.tube_diameter)
+    }
+}
+
+/// Briggs–Young film coefficient of individually finned tube banks (MODEL.md §8):
+/// Nu_D = 0.134 Re_D^0.681 Pr^{1/3} (s/l)^0.2 (s/t)^0.1134, Re_D on the maximum velocity and D.
+/// `max_velocity` m/s, gas properties SI; returns W/(m²·K). The H fin is scaled by
+/// `slot_heat_transfer_factor` (documented in the README: the slot restarts the boundary layer).
+pub fn film_coefficient(
+    geometry: &BankGeometry,
+    max_velocity: f64,
+    density: f64,
+    viscosity: f64,
+    conductivity: f64,
+    prandtl: f64,
+    slot_heat_transfer_factor: f64,
+) -> f64 {
+    if max_velocity <= 0.0 {
+        return 0.0;
+    }
+    let d = geometry.tube_diameter;
+    let reynolds = density * max_velocity * d / viscosity;
+    let s = geometry.fin_gap();
+    let nusselt = 0.134
+        * reynolds.powf(0.681)
+        * prandtl.cbrt()
+        * (s / geometry.fin_height()).powf(0.2)
+        * (s / geometry.fin_thickness).powf(0.1134);
+    let factor = match geometry.fin_type {
+        FinType::Rectangular => 1.0,
+        FinType::H => slot_heat_transfer_factor,
+    };
+    factor * nusselt * conductivity / d
+}
+
+/// Schmidt fin efficiency of a square fin on a round tube (MODEL.md §8): equivalent radius
+/// r_e/r_o = 1.28 (M/r_o) √(β − 0.2) with β = 1 for a square fin, φ = (r_e/r_o − 1)(1 + 0.35 ln(r_e/r_o)),
+/// η_f = tanh(m r_o φ)/(m r_o φ), m = √(2h/(k t)). `film_coefficient` W/(m²·K), `fin_conductivity`
+/// W/(m·K). The H fin uses the square fin's value (its halves keep the conduction paths).
+pub fn fin_efficiency(
+    geometry: &BankGeometry,
+    film_coefficient: f64,
+    fin_conductivity: f64,
+) -> f64 {
+    if film_coefficient <= 0.0 {
+        return 1.0;
+    }
+    let r_o = 0.5 * geometry.tube_diameter;
+    let half_pitch = 0.5 * geometry.fin_side;
+    let radius_ratio = 1.28 * half_pitch / r_o * 0.8f64.sqrt();
+    let phi = (radius_ratio - 1.0) * (1.0 + 0.35 * radius_ratio.ln());
+    let m = (2.0 * film_coefficient / (fin_conductivity * geometry.fin_thickness)).sqrt();
+    let x = m * r_o * phi;
+    if x < 1e-8 {
+        1.0
+    } else {
+        x.tanh() / x
+    }
+}
+
+/// Overall surface efficiency η_o = 1 − (A_fin/A)(1 − η_f) (MODEL.md §8).
+pub fn surface_efficiency(fin_area_fraction: f64, fin_efficiency: f64) -> f64 {
+    1.0 - fin_area_fraction * (1.0 - fin_efficiency)
+}
+
+/// Effectiveness of a near-isothermal pipe row on one stream, ε = 1 − e^{−NTU} (MODEL.md §8).
+pub fn side_effectiveness(ntu: f64) -> f64 {
+    -(-ntu.max(0.0)).exp_m1()
+}
+
+/// Effectiveness of one heat-pipe row (MODEL.md §8):
+/// ε₀ = [C_min/(ε_e C_h) + C_min/(ε_c C_c) + C_min R_hp]⁻¹. Capacity rates W/K, `row_resistance`
+/// K/W (all pipes of the row in parallel). Zero when either stream does not flow.
+pub fn row_effectiveness(
+    evaporator_effectiveness: f64,
+    condenser_effectiveness: f64,
+    hot_capacity: f64,
+    cold_capacity: f64,
+    row_resistance: f64,
+) -> f64 {
+    let c_min = hot_capacity.min(cold_capacity);
+    if c_min <= 0.0 || evaporator_effectiveness <= 0.0 || condenser_effectiveness <= 0.0 {
+        return 0.0;
+    }
+    1.0 / (c_min / (evaporator_effectiveness * hot_capacity)
+        + c_min / (condenser_effectiveness * cold_capacity)
+        + c_min * row_resistance)
+}
+
+/// Effectiveness of `rows` identical rows in counterflow (MODEL.md §8):
+/// ε_n = (Zⁿ − 1)/(Zⁿ − C_r), Z = (1 − ε₀ C_r)/(1 − ε₀), and n ε₀/(1 + (n−1) ε₀) at C_r = 1
+/// (used within 1e-7 of it, where the general form cancels). `capacity_ratio` C_r = C_min/C_max.
+pub fn counterflow_effectiveness(row_effectiveness: f64, rows: usize, capacity_ratio: f64) -> f64 {
+    let e0 = row_effectiveness.clamp(0.0, 1.0);
+    let n = rows as f64;
+    if e0 <= 0.0 {
+        return 0.0;
+    }
+    if e0 >= 1.0 {
+        return 1.0;
+    }
+    if (1.0 - capacity_ratio).abs() < 1e-7 {
+        return n * e0 / (1.0 + (n - 1.0) * e0);
+    }
+    let z = (1.0 - e0 * capacity_ratio) / (1.0 - e0);
+    let zn = z.powi(rows as i32);
+    (zn - 1.0) / (zn - capacity_ratio)
+}
+
+/// Heat transferred and outlet temperatures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HeatBalance {
+    /// Heat rate to the fresh air, W (≥ 0).
+    pub heat_rate: f64,
+    /// Exhaust outlet temperature, K.
+    pub gas_outlet_temperature: f64,
+    /// Fresh air outlet temperature, K.
+    pub cold_outlet_temperature: f64,
+    /// Q / (C_min ΔT_in).
+    pub effectiveness: f64,
+}
+
+/// Q = ε C_min (T_gas,in − T_cold,in) and the outlet temperatures from the energy balance
+/// (MODEL.md §8). A gravity heat pipe is a thermal diode: it carries no heat when the exhaust is not
+/// hotter than the fresh air (Q = 0, documented in the README). Temperatures K, capacities W/K.
+pub fn heat_balance(
+    effectiveness: f64,
+    hot_capacity: f64,
+    cold_capacity: f64,
+    gas_inlet_temperature: f64,
+    cold_inlet_temperature: f64,
+) -> HeatBalance {
+    let c_min = hot_capacity.min(cold_capacity);
+    let driving = gas_inlet_temperature - cold_inlet_temperature;
+    let heat_rate = if driving > 0.0 && c_min > 0.0 {
+        effectiveness * c_min * driving
+    } else {
+        0.0
+    };
+    let drop = |capacity: f64| {
+        if capacity > 0.0 {
+            heat_rate / capacity
+        } else {
+            0.0
+        }
+    };
+    HeatBalance {
+        heat_rate,
+        gas_outlet_temperature: gas_inlet_temperature - drop(hot_capacity),
+        cold_outlet_temperature: cold_inlet_temperature + drop(cold_capacity),
+        effectiveness: if heat_rate > 0.0 { effectiveness } else { 0.0 },
+    }
+}
+
+/// Gas-side pressure drop of the bank (MODEL.md §8), Robinson–Briggs friction factor
+/// f = 18.93 Re_D^{−0.316} (S_T/D)^{−0.927} (S_T/S_L)^{0.515} with S_T = S_L = W, per row
+/// Δp = f ½ ρ V_max². `max_velocity` m/s; returns Pa.
+pub fn pressure_drop(
+    geometry: &BankGeometry,
+    max_velocity: f64,
+    density: f64,
+    viscosity: f64,
+) -> f64 {
+    if max_velocity <= 0.0 {
+        return 0.0;
+    }
+    let reynolds = density * max_velocity * geometry.tube_diameter / viscosity;
+    let pitch_ratio = geometry.fin_side / geometry.tube_diameter;
+    let friction = 18.93 * reynolds.powf(-0.316) * pitch_ratio.powf(-0.927);
+    geometry.rows as f64 * friction * 0.5 * density * max_velocity * max_velocity
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn bank(fin_type: FinType) -> BankGeometry {
+        BankGeometry {
+            fin_type,
+            tube_diameter: 0.025,
+            fin_side: 0.06,
+            fin_thickness: 0.001,
+            fin_pitch: 0.008,
+            slot_width: 0.008,
+            finned_length: 0.6,
+            tubes_per_row: 8,
+            rows: 4,
+        }
+    }
+
+    #[test]
+    fn counterflow_formula_matches_its_unit_capacity_limit() {
+        for rows in [1usize, 2, 4, 10] {
+            let near = counterflow_effectiveness(0.3, rows, 1.0 - 2e-7);
+            let at = counterflow_effectiveness(0.3, rows, 1.0);
+            assert_relative_eq!(near, at, max_relative = 1e-6);
+        }
+        assert_relative_eq!(
+            counterflow_effectiveness(0.3, 1, 0.5),
+            0.3,
+            max_relative = 1e-12
+        );
+    }
+
+    #[test]
+    fn counterflow_effectiveness_rises_with_rows_towards_one() {
+        let e: Vec<f64> = (1..30)
+            .map(|n| counterflow_effectiveness(0.2, n, 0.8))
+            .collect();
+        assert!(e.windows(2).all(|w| w[1] > w[0]));
+        assert!(e.iter().all(|&x| x < 1.0));
+    }
+
+    #[test]
+    fn heat_balance_closes_and_vanishes_without_driving_difference() {
+        let hb = heat_balance(0.4, 870.0, 1040.0, 353.15, 293.15);
+        assert_relative_eq!(hb.heat_rate, 0.4 * 870.0 * 60.0, max_relative = 1e-12);
+        assert_relative_eq!(
+            870.0 * (353.15 - hb.gas_outlet_temperature),
+            hb.heat_rate,
+            max_relative = 1e-9
+        );
+        assert_relative_eq!(
+            1040.0 * (hb.cold_outlet_temperature - 293.15),
+            hb.heat_rate,
+            max_relative = 1e-9
+        );
+        assert_eq!(
+            heat_balance(0.4, 870.0, 1040.0, 293.15, 293.15).heat_rate,
+            0.0
+        );
+        assert_eq!(
+            heat_balance(0.4, 870.0, 1040.0, 280.0, 293.15).heat_rate,
+            0.0
+        );
+        assert_eq!(
+            heat_balance(0.4, 0.0, 1040.0, 353.15, 293.15).gas_outlet_temperature,
+            353.15
+        );
+    }
+
+    #[test]
+    fn geometry_of_the_default_rig() {
+        let g = bank(FinType::Rectangular);
+        assert_relative_eq!(g.face_area(), 0.288, max_relative = 1e-12);
+        assert_relative_eq!(g.fins_per_pipe(), 75.0, max_relative = 1e-12);
+        assert!(bank(FinType::H).fin_area() < g.fin_area());
+        assert!(g.free_area_ratio(0.0) > g.free_area_ratio(1e-3));
+        assert!(g.free_area_ratio(1.0) > 0.0);
+    }
+
+    #[test]
+    fn fin_efficiency_limits() {
+        let g = bank(FinType::Rectangular);
+        assert_eq!(fin_efficiency(&g, 0.0, 45.0), 1.0);
+        let eta = fin_efficiency(&g, 50.0, 45.0);
+        assert!(eta > 0.6 && eta < 1.0, "{eta}");
+        assert!(fin_efficiency(&g, 100.0, 45.0) < eta);
+    }
+}

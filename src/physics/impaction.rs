@@ -1,0 +1,305 @@
+//! Where and how fast fibers hit a tube: Stokes number, Israel–Rosner collision efficiency, the
+//! stagnation-line impact speed and the turbulence-smoothed sticking fraction (MODEL.md §5).
+
+use super::contact::Criteria;
+use std::sync::OnceLock;
+
+/// Critical Stokes number of potential flow onto a cylinder: below it no particle touches.
+pub const CRITICAL_STOKES: f64 = 0.125;
+
+/// Stokes number on a collector of diameter `collector_diameter` (m):
+/// Stk = ρ_p d_v² U / (9 μ D) (MODEL.md §5). Densities kg/m³, `equivalent_diameter` m, `velocity`
+/// m/s, `viscosity` Pa·s.
+pub fn stokes_number(
+    particle_density: f64,
+    equivalent_diameter: f64,
+    velocity: f64,
+    viscosity: f64,
+    collector_diameter: f64,
+) -> f64 {
+    particle_density * equivalent_diameter.powi(2) * velocity
+        / (9.0 * viscosity * collector_diameter)
+}
+
+/// Particle Reynolds number Re = ρ_g U d_v / μ (MODEL.md §5).
+pub fn particle_reynolds(
+    gas_density: f64,
+    velocity: f64,
+    equivalent_diameter: f64,
+    viscosity: f64,
+) -> f64 {
+    gas_density * velocity * equivalent_diameter / viscosity
+}
+
+/// Non-Stokes drag correction c_Re = 18 Re⁻¹ [Re^{1/3} − √6 arctan(Re^{1/3}/√6)] (MODEL.md §5),
+/// so that Stk_eff = c_Re Stk. Tends to 1 as Re → 0; the series is used below Re = 1e-3 where the
+/// closed form cancels.
+pub fn drag_correction(reynolds: f64) -> f64 {
+    let re = reynolds.max(0.0);
+    let cube_root = re.cbrt();
+    if cube_root < 0.1 {
+        let r23 = cube_root * cube_root;
+        let r43 = r23 * r23;
+        return 1.0 - r23 / 10.0 + r43 / 84.0 - r43 * r23 / 648.0;
+    }
+    let root6 = 6f64.sqrt();
+    18.0 / re * (cube_root - root6 * (cube_root / root6).atan())
+}
+
+/// Israel–Rosner collision efficiency of potential flow onto a cylinder (MODEL.md §5):
+/// η = [1 + 1.25/x − 0.014/x² + 0.508e−4/x³]⁻¹, x = Stk_eff − 1/8, η = 0 for Stk_eff ≤ 1/8.
+pub fn collision_efficiency(effective_stokes: f64) -> f64 {
+    let x = effective_stokes - CRITICAL_STOKES;
+    if x <= 0.0 || !x.is_finite() {
+        return if effective_stokes.is_infinite() {
+            1.0
+        } else {
+            0.0
+        };
+    }
+    1.0 / (1.0 + 1.25 / x - 0.014 / (x * x) + 0.508e-4 / (x * x * x))
+}
+
+/// Impact speed on the stagnation line as a fraction of the approach velocity, V_imp/U, from the
+/// 1-D equation of motion in the potential flow ahead of a cylinder, u = U(1 − R²/x²), with
+/// linear drag of relaxation number `effective_stokes` (MODEL.md §5). Integrated by RK4 from 50
+/// radii upstream; 0 when the particle does not reach the wall. Used to build the table of
+/// [`impact_speed_ratio`] and to test it.
+pub fn integrate_impact_speed_ratio(effective_stokes: f64) -> f64 {
+    if effective_stokes <= CRITICAL_STOKES {
+        return 0.0;
+    }
+    let stk = effective_stokes;
+    // State: distance ξ from the tube axis in radii, particle speed v towards the tube in U.
+    let rhs = |xi: f64, v: f64| (-v, ((1.0 - 1.0 / (xi * xi)) - v) / stk);
+    let mut xi = 50.0;
+    let mut v = 1.0 - 1.0 / (xi * xi);
+    let dt = 0.01 * stk.min(1.0);
+    let max_steps = (400.0 / dt) as usize;
+    for _ in 0..max_steps {
+        let (a1, b1) = rhs(xi, v);
+        let (a2, b2) = rhs(xi + 0.5 * dt * a1, v + 0.5 * dt * b1);
+        let (a3, b3) = rhs(xi + 0.5 * dt * a2, v + 0.5 * dt * b2);
+        let (a4, b4) = rhs(xi + dt * a3, v + dt * b3);
+        let xi_next = xi + dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+        let v_next = v + dt / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4);
+        if xi_next <= 1.0 {
+            let fraction = (xi - 1.0) / (xi - xi_next);
+            return (v + fraction * (v_next - v)).max(0.0);
+        }
+        xi = xi_next;
+        v = v_next;
+    }
+    0.0
+}
+
+/// Tabulation grid of [`impact_speed_ratio`]: q = ln(Stk_eff − 1/8) from ln 1e-4 to ln 1e4.
+const TABLE_POINTS: usize = 161;
+const TABLE_Q_MIN: f64 = -9.210_340_371_976_184; // ln 1e-4
+const TABLE_Q_MAX: f64 = 9.210_340_371_976_184; // ln 1e4
+
+fn impact_speed_table() -> &'static [f64] {
+    static TABLE: OnceLock<Vec<f64>> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        (0..TABLE_POINTS)
+            .map(|i| {
+                let q = TABLE_Q_MIN
+                    + (TABLE_Q_MAX - TABLE_Q_MIN) * i as f64 / (TABLE_POINTS - 1) as f64;
+                integrate_impact_speed_ratio(CRITICAL_STOKES + q.exp())
+            })
+            .collect()
+    })
+}
+
+/// V_imp/U on the stagnation line (MODEL.md §5): the integration of
+/// [`integrate_impact_speed_ratio`] tabulated once per process over ln(Stk_eff − 1/8) and
+/// interpolated linearly; → 0 as Stk_eff → 1/8, → 1 as Stk_eff → ∞.
+pub fn impact_speed_ratio(effective_stokes: f64) -> f64 {
+    let excess = effective_stokes - CRITICAL_STOKES;
+    if excess <= 0.0 || excess.is_nan() {
+        return 0.0;
+    }
+    let table = impact_speed_table();
+    let q = excess.ln();
+    if q <= TABLE_Q_MIN {
+        return table[0] * excess / TABLE_Q_MIN.exp();
+    }
+    if q >= TABLE_Q_MAX {
+        let deficit = 1.0 - table[TABLE_POINTS - 1];
+        return 1.0 - deficit * TABLE_Q_MAX.exp() / excess;
+    }
+    let position = (q - TABLE_Q_MIN) / (TABLE_Q_MAX - TABLE_Q_MIN) * (TABLE_POINTS - 1) as f64;
+    let i = (position as usize).min(TABLE_POINTS - 2);
+    let t = position - i as f64;
+    table[i] + t * (table[i + 1] - table[i])
+}
+
+/// Complementary error function, Chebyshev fit with fractional error below 1.2e-7 everywhere
+/// (Numerical Recipes, `erfcc`).
+pub fn erfc(x: f64) -> f64 {
+    let z = x.abs();
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let poly = -z * z - 1.265_512_23
+        + t * (1.000_023_68
+            + t * (0.374_091_96
+                + t * (0.096_784_18
+                    + t * (-0.186_288_06
+                        + t * (0.278_868_07
+                            + t * (-1.135_203_98
+                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
+    let r = t * poly.exp();
+    if x >= 0.0 {
+        r
+    } else {
+        2.0 - r
+    }
+}
+
+/// Standard normal cumulative distribution Φ(z).
+pub fn normal_cdf(z: f64) -> f64 {
+    0.5 * erfc(-z / std::f64::consts::SQRT_2)
+}
+
+/// Gauss–Legendre nodes and weights on [0, 1], four points.
+const GAUSS4: [(f64, f64); 4] = [
+    (0.069_431_844_202_973_71, 0.173_927_422_568_726_93),
+    (0.330_009_478_207_571_87, 0.326_072_577_431_273_07),
+    (0.669_990_521_792_428_1, 0.326_072_577_431_273_07),
+    (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
+];
+
+/// Fraction of the particles of one class that hit a collector and stay (MODEL.md §5).
+///
+/// Ballistic map: a particle released at offset s = y/R ∈ [0, η] hits at φ = arcsin s with impact
+/// angle θ = φ and normal speed V cos φ. It stays when θ < θ_cri and V cos φ < V_cri (paper §2.3).
+/// The impact speed is spread by turbulence, V ~ N(`mean_impact_speed`, `speed_spread`) (m/s), and
+/// the sticking probability is P(V cos φ < V_cri), so S is smooth in every input; with
+/// `speed_spread` = 0 it is the step
+/// S = max(0, min(η, sin θ_cri) − √(1 − min(1, V_cri/V_imp)²)) / η.
+pub fn sticking_fraction(
+    efficiency: f64,
+    criteria: &Criteria,
+    mean_impact_speed: f64,
+    speed_spread: f64,
+) -> f64 {
+    if efficiency <= 0.0 {
+        return 0.0;
+    }
+    let s_max = efficiency.min(criteria.critical_angle.sin());
+    let v_cri = criteria.critical_velocity;
+    let fraction = if speed_spread <= 0.0 {
+        let ratio = if mean_impact_speed > 0.0 {
+            (v_cri / mean_impact_speed).min(1.0)
+        } else {
+            1.0
+        };
+        (s_max - (1.0 - ratio * ratio).sqrt()).max(0.0)
+    } else {
+        s_max
+            * GAUSS4
+                .iter()
+                .map(|&(node, weight)| {
+                    let s = node * s_max;
+                    let cos_phi = (1.0 - s * s).sqrt();
+                    weight * normal_cdf((v_cri / cos_phi - mean_impact_speed) / speed_spread)
+                })
+                .sum::<f64>()
+    };
+    (fraction / efficiency).clamp(0.0, 1.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn drag_correction_tends_to_stokes_and_is_continuous_at_the_series_switch() {
+        assert_relative_eq!(drag_correction(0.0), 1.0);
+        let below = drag_correction(1e-3 * (1.0 - 1e-9));
+        let above = drag_correction(1e-3 * (1.0 + 1e-9));
+        assert_relative_eq!(below, above, max_relative = 1e-9);
+        assert!(drag_correction(30.0) < 0.6 && drag_correction(30.0) > 0.45);
+    }
+
+    #[test]
+    fn collision_efficiency_limits() {
+        assert_eq!(collision_efficiency(0.1), 0.0);
+        assert_eq!(collision_efficiency(0.125), 0.0);
+        assert!(collision_efficiency(0.2) > 0.0);
+        assert_relative_eq!(collision_efficiency(1e6), 1.0, epsilon = 1e-5);
+        let values: Vec<f64> = [0.13, 0.2, 0.5, 1.0, 3.0, 10.0, 100.0]
+            .iter()
+            .map(|&s| collision_efficiency(s))
+            .collect();
+        assert!(values.windows(2).all(|w| w[1] > w[0]), "{values:?}");
+    }
+
+    #[test]
+    fn impact_speed_table_agrees_with_the_integration() {
+        for stk in [
+            0.126, 0.13, 0.2, 0.37, 0.8, 1.7, 4.2, 9.9, 33.0, 250.0, 4000.0,
+        ] {
+            assert_relative_eq!(
+                impact_speed_ratio(stk),
+                integrate_impact_speed_ratio(stk),
+                epsilon = 2e-3
+            );
+        }
+    }
+
+    #[test]
+    fn impact_speed_ratio_limits_and_monotone() {
+        assert_eq!(impact_speed_ratio(0.1), 0.0);
+        assert!(impact_speed_ratio(0.1251) < 1e-3);
+        assert!(impact_speed_ratio(1e7) > 0.9999);
+        let values: Vec<f64> = (0..200)
+            .map(|i| impact_speed_ratio(0.125 * 1.08f64.powi(i)))
+            .collect();
+        assert!(values.windows(2).all(|w| w[1] >= w[0]));
+        assert!(values.iter().all(|v| (0.0..=1.0).contains(v)));
+    }
+
+    #[test]
+    fn normal_cdf_values() {
+        assert_relative_eq!(normal_cdf(0.0), 0.5, epsilon = 1e-7);
+        assert_relative_eq!(normal_cdf(1.0), 0.841_344_746, epsilon = 1e-7);
+        assert_relative_eq!(normal_cdf(-2.0), 0.022_750_132, epsilon = 1e-7);
+    }
+
+    #[test]
+    fn sticking_fraction_without_turbulence_is_the_ballistic_step() {
+        let k = Criteria {
+            critical_velocity: 1.5,
+            critical_angle: 3.29f64.to_radians(),
+        };
+        let eta = 0.8;
+        // All arrivals slower than V_cri: everything within θ_cri stays.
+        assert_relative_eq!(
+            sticking_fraction(eta, &k, 1.0, 0.0),
+            k.critical_angle.sin() / eta,
+            max_relative = 1e-12
+        );
+        // Arrivals much faster: nothing stays.
+        assert_eq!(sticking_fraction(eta, &k, 3.0, 0.0), 0.0);
+    }
+
+    #[test]
+    fn turbulence_smooths_the_step_and_converges_to_it() {
+        let k = Criteria {
+            critical_velocity: 1.5,
+            critical_angle: 3.29f64.to_radians(),
+        };
+        let sharp_low = sticking_fraction(0.8, &k, 1.4, 0.0);
+        let smooth_low = sticking_fraction(0.8, &k, 1.4, 1e-4);
+        assert_relative_eq!(sharp_low, smooth_low, max_relative = 1e-6);
+        let curve: Vec<f64> = (0..60)
+            .map(|i| sticking_fraction(0.8, &k, 0.5 + 0.05 * i as f64, 0.3))
+            .collect();
+        assert!(curve.windows(2).all(|w| w[1] <= w[0]));
+        assert!(
+            curve.windows(2).all(|w| (w[0] - w[1]) < 0.01),
+            "smooth in the impact speed"
+        );
+    }
+}
