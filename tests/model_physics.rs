@@ -1,0 +1,224 @@
+//! The model without any host: the paper's experiment, conservation, limits and step independence.
+
+use approx::assert_relative_eq;
+use fouling_heat_exchanger::physics::gas::GasProperties;
+use fouling_heat_exchanger::Model;
+
+/// A model with the default parameters (the paper's rig, MODEL.md §8), initialized at t = 0.
+fn model_with(configure: impl FnOnce(&mut Model)) -> Model {
+    let mut model = Model::new();
+    configure(&mut model);
+    model
+        .initialize(0.0)
+        .expect("default parameters initialize");
+    model
+}
+
+/// Runs `duration` seconds in steps of `step` and returns the recovered heat after each step.
+fn run(model: &mut Model, duration: f64, step: f64) -> Vec<f64> {
+    let n = (duration / step).round() as usize;
+    (0..n)
+        .map(|_| {
+            model.step(step).expect("step succeeds");
+            model.outputs.recovered_heat
+        })
+        .collect()
+}
+
+const FIVE_HOURS: f64 = 5.0 * 3600.0;
+
+#[test]
+fn paper_experiment_deposit_grows_and_heat_declines() {
+    let mut model = model_with(|_| {});
+    let q0 = model.outputs.recovered_heat;
+    assert!(
+        (10e3..30e3).contains(&q0),
+        "recovered heat of the order of 10-30 kW (MODEL.md 8): {q0}"
+    );
+    let mut last_mass = 0.0;
+    let mut last_heat = q0;
+    for _ in 0..300 {
+        model.step(60.0).unwrap();
+        let o = &model.outputs;
+        assert!(o.deposited_mass > last_mass);
+        assert!(o.recovered_heat < last_heat);
+        last_mass = o.deposited_mass;
+        last_heat = o.recovered_heat;
+    }
+    let o = &model.outputs;
+    assert!(
+        o.deposited_mass_center > 10.0 * o.deposited_mass_edge,
+        "central windward zone holds most"
+    );
+    assert_relative_eq!(
+        o.deposited_mass,
+        o.deposited_mass_center + o.deposited_mass_edge,
+        max_relative = 1e-14
+    );
+}
+
+#[test]
+fn h_fin_deposits_much_less_than_the_rectangular_fin() {
+    let mut rectangular = model_with(|m| m.params.fin_type = 1);
+    let mut h_fin = model_with(|m| m.params.fin_type = 2);
+    run(&mut rectangular, FIVE_HOURS, 600.0);
+    run(&mut h_fin, FIVE_HOURS, 600.0);
+    let ratio = h_fin.outputs.deposited_mass / rectangular.outputs.deposited_mass;
+    assert!(ratio < 0.5, "H fin / rectangular deposit = {ratio}");
+    assert!(h_fin.outputs.deposited_mass > 0.0);
+}
+
+#[test]
+fn deposit_never_exceeds_the_dust_that_entered() {
+    // Sticky fibers (huge separation adhesion): nearly everything that hits a collector stays.
+    let mut model = model_with(|m| {
+        m.params.separation_adhesion_energy = 5.0;
+        m.params.tube_rows = 20;
+    });
+    run(&mut model, FIVE_HOURS, 3600.0);
+    let i = &model.inputs;
+    let face_area = f64::from(model.params.tubes_per_row)
+        * model.params.fin_side
+        * model.params.evaporator_length;
+    let entered = i.dust_concentration * i.gas_velocity * face_area * FIVE_HOURS;
+    assert!(model.outputs.deposited_mass > 0.0);
+    assert!(
+        model.outputs.deposited_mass < entered,
+        "{} >= {entered}",
+        model.outputs.deposited_mass
+    );
+}
+
+#[test]
+fn energy_balance_closes_on_both_streams() {
+    let mut model = model_with(|_| {});
+    run(&mut model, FIVE_HOURS, 900.0);
+    let (i, o, p) = (&model.inputs, &model.outputs, &model.params);
+    let face = |length: f64| f64::from(p.tubes_per_row) * p.fin_side * length;
+    let capacity = |t: f64, u: f64, length: f64| {
+        let gas = GasProperties::of_air(t, p.ambient_pressure);
+        gas.density * u * face(length) * gas.heat_capacity
+    };
+    let hot = capacity(i.gas_temperature, i.gas_velocity, p.evaporator_length);
+    let cold = capacity(
+        i.cold_air_temperature,
+        i.cold_air_velocity,
+        p.condenser_length,
+    );
+    assert_relative_eq!(
+        hot * (i.gas_temperature - o.gas_outlet_temperature),
+        o.recovered_heat,
+        max_relative = 1e-9
+    );
+    assert_relative_eq!(
+        cold * (o.cold_air_outlet_temperature - i.cold_air_temperature),
+        o.recovered_heat,
+        max_relative = 1e-9
+    );
+    let c_min = hot.min(cold);
+    assert_relative_eq!(
+        o.effectiveness * c_min * (i.gas_temperature - i.cold_air_temperature),
+        o.recovered_heat,
+        max_relative = 1e-12
+    );
+}
+
+#[test]
+fn no_heat_without_temperature_difference_or_flow() {
+    let mut equal = model_with(|m| m.inputs.gas_temperature = m.inputs.cold_air_temperature);
+    run(&mut equal, 3600.0, 60.0);
+    assert_eq!(equal.outputs.recovered_heat, 0.0);
+    assert_eq!(equal.outputs.recovered_energy, 0.0);
+    let mut still = model_with(|m| m.inputs.gas_velocity = 0.0);
+    run(&mut still, 3600.0, 60.0);
+    let o = &still.outputs;
+    assert_eq!(
+        (o.recovered_heat, o.deposited_mass, o.pressure_drop),
+        (0.0, 0.0, 0.0)
+    );
+    assert_eq!(o.gas_outlet_temperature, still.inputs.gas_temperature);
+}
+
+#[test]
+fn one_step_over_five_hours_agrees_with_fine_steps() {
+    let mut fine = model_with(|_| {});
+    let mut coarse = model_with(|_| {});
+    run(&mut fine, FIVE_HOURS, 1.0);
+    coarse.step(FIVE_HOURS).unwrap();
+    let (f, c) = (&fine.outputs, &coarse.outputs);
+    assert_relative_eq!(c.deposited_mass, f.deposited_mass, max_relative = 1e-9);
+    assert_relative_eq!(c.recovered_heat, f.recovered_heat, max_relative = 1e-12);
+    assert_relative_eq!(c.recovered_energy, f.recovered_energy, max_relative = 1e-9);
+    assert_relative_eq!(fine.time(), FIVE_HOURS, max_relative = 1e-12);
+}
+
+#[test]
+fn recovered_energy_is_the_integral_of_recovered_heat() {
+    let mut model = model_with(|_| {});
+    let heat = run(&mut model, FIVE_HOURS, 10.0);
+    // Constant inputs: the heat rate is smooth, so the trapezoid on the outputs converges to it.
+    let q0 = model_with(|_| {}).outputs.recovered_heat;
+    let trapezoid: f64 = std::iter::once(q0)
+        .chain(heat.iter().copied())
+        .collect::<Vec<_>>()
+        .windows(2)
+        .map(|w| 5.0 * (w[0] + w[1]))
+        .sum();
+    assert_relative_eq!(
+        model.outputs.recovered_energy,
+        trapezoid,
+        max_relative = 1e-9
+    );
+}
+
+#[test]
+fn outputs_follow_input_changes_before_the_next_step() {
+    let mut model = model_with(|_| {});
+    let q = model.outputs.recovered_heat;
+    model.inputs.gas_temperature += 20.0;
+    model.mark_inputs_changed();
+    model.refresh_outputs();
+    assert!(model.outputs.recovered_heat > q);
+}
+
+#[test]
+fn more_rows_recover_more_heat() {
+    let heat: Vec<f64> = (1..=8)
+        .map(|rows| {
+            model_with(|m| m.params.tube_rows = rows)
+                .outputs
+                .recovered_heat
+        })
+        .collect();
+    assert!(heat.windows(2).all(|w| w[1] > w[0]), "{heat:?}");
+}
+
+#[test]
+fn inconsistent_geometry_is_refused_with_a_message() {
+    let mut model = Model::new();
+    model.params.fin_thickness = 0.009;
+    let err = model.initialize(0.0).unwrap_err().to_string();
+    assert!(err.contains("fin_thickness"), "{err}");
+    let mut model = Model::new();
+    model.params.fin_type = 2;
+    model.params.slot_width = 0.03;
+    assert!(model
+        .initialize(0.0)
+        .unwrap_err()
+        .to_string()
+        .contains("slot_width"));
+    assert!(
+        Model::new().step(1.0).is_err(),
+        "step before initialization"
+    );
+}
+
+#[test]
+fn restored_state_is_checked_against_its_parameters() {
+    let mut model = model_with(|_| {});
+    run(&mut model, 3600.0, 600.0);
+    assert!(model.check_restored().is_ok());
+    let mut tampered = model.clone();
+    tampered.params.fin_pitch = 0.01;
+    assert!(tampered.check_restored().is_err());
+}
