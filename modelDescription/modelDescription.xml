@@ -1,0 +1,269 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="FoulingHeatExchanger" guid="{9336f191-7b7b-66ab-4f04-76c78b3de822}" description="Heat-pipe heat exchanger recovering heat from wood-fiber dryer exhaust while fiber dust fouls its fins (Pan et al.): deposit growth, fouling resistance, recovered heat" generationTool="fmu_build 0.1.0 (fmi-schema 0.8.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="FoulingHeatExchanger" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="K">
+      <BaseUnit K="1"/>
+      <DisplayUnit name="degC" offset="-273.15"/>
+    </Unit>
+    <Unit name="kg/m3">
+      <BaseUnit kg="1" m="-3"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="kg/s">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
+    <Unit name="W">
+      <BaseUnit kg="1" m="2" s="-3"/>
+    </Unit>
+    <Unit name="J">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="m2.K/W">
+      <BaseUnit kg="-1" s="3" K="1"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
+    <Unit name="Pa">
+      <BaseUnit kg="1" m="-1" s="-2"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="J/m2">
+      <BaseUnit kg="1" s="-2"/>
+    </Unit>
+    <Unit name="W/(m.K)">
+      <BaseUnit kg="1" m="1" s="-3" K="-1"/>
+    </Unit>
+    <Unit name="K/W">
+      <BaseUnit kg="-1" m="-2" s="3" K="1"/>
+    </Unit>
+    <Unit name="1/(Pa.s)">
+      <BaseUnit kg="-1" m="1" s="1"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Mode changes and other events of the instance"/>
+    <Category name="logStatusWarning" description="Calls that return fmi2Warning"/>
+    <Category name="logStatusError" description="Calls that return fmi2Error"/>
+    <Category name="logStatusFatal" description="Calls that return fmi2Fatal"/>
+    <Category name="logAll" description="Every message, including calls that succeed"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="18000" stepSize="60"/>
+  <ModelVariables>
+    <ScalarVariable name="gas_velocity" valueReference="1" description="Exhaust face velocity at the exchanger inlet (0 = no flow)" causality="input" variability="continuous">
+      <Real unit="m/s" min="0" max="30" start="3"/>
+    </ScalarVariable>
+    <ScalarVariable name="gas_temperature" valueReference="2" description="Exhaust gas inlet temperature (0-200 degC, the range of the gas property fits)" causality="input" variability="continuous">
+      <Real unit="K" displayUnit="degC" min="273.15" max="473.15" start="353.15"/>
+    </ScalarVariable>
+    <ScalarVariable name="cold_air_temperature" valueReference="3" description="Fresh air inlet temperature on the condenser side" causality="input" variability="continuous">
+      <Real unit="K" displayUnit="degC" min="243.15" max="373.15" start="293.15"/>
+    </ScalarVariable>
+    <ScalarVariable name="cold_air_velocity" valueReference="4" description="Fresh air face velocity on the condenser side (0 = no flow)" causality="input" variability="continuous">
+      <Real unit="m/s" min="0" max="30" start="3"/>
+    </ScalarVariable>
+    <ScalarVariable name="dust_concentration" valueReference="5" description="Fiber dust mass concentration in the exhaust (paper: 120-180 mg/m3)" causality="input" variability="continuous">
+      <Real unit="kg/m3" min="0" max="0.01" start="0.00015"/>
+    </ScalarVariable>
+    <ScalarVariable name="deposited_mass" valueReference="100" description="Total fiber deposit in the exchanger" causality="output" variability="continuous">
+      <Real unit="kg" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="deposited_mass_center" valueReference="101" description="Deposit on the central windward zones (fin band in front of each tube)" causality="output" variability="continuous">
+      <Real unit="kg" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="deposited_mass_edge" valueReference="102" description="Deposit on the rest of the fins (leading edges outside the central band)" causality="output" variability="continuous">
+      <Real unit="kg" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="recovered_heat" valueReference="103" description="Heat rate transferred from the exhaust to the fresh air" causality="output" variability="continuous">
+      <Real unit="W"/>
+    </ScalarVariable>
+    <ScalarVariable name="recovered_energy" valueReference="104" description="Integral of recovered_heat since the start time" causality="output" variability="continuous">
+      <Real unit="J"/>
+    </ScalarVariable>
+    <ScalarVariable name="gas_outlet_temperature" valueReference="105" description="Exhaust outlet temperature (energy balance)" causality="output" variability="continuous">
+      <Real unit="K" displayUnit="degC"/>
+    </ScalarVariable>
+    <ScalarVariable name="cold_air_outlet_temperature" valueReference="106" description="Fresh air outlet temperature (energy balance)" causality="output" variability="continuous">
+      <Real unit="K" displayUnit="degC"/>
+    </ScalarVariable>
+    <ScalarVariable name="fouling_resistance" valueReference="107" description="Area-mean gas-side fouling resistance of the deposit" causality="output" variability="continuous">
+      <Real unit="m2.K/W" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="effectiveness" valueReference="108" description="Exchanger effectiveness Q / (C_min (T_gas,in - T_cold,in))" causality="output" variability="continuous">
+      <Real min="0" max="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="sticking_fraction" valueReference="109" description="Fraction of impacting particles that stay, central windward zone of the front row" causality="output" variability="continuous">
+      <Real min="0" max="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="critical_velocity" valueReference="110" description="Critical normal rebound velocity of the mass-mean particle (MODEL.md 3)" causality="output" variability="continuous">
+      <Real unit="m/s" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="critical_angle" valueReference="111" description="Critical impact angle from the wall normal (MODEL.md 4)" causality="output" variability="continuous">
+      <Real unit="rad" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="pressure_drop" valueReference="112" description="Gas-side pressure drop across the tube bank, rising with the deposit" causality="output" variability="continuous">
+      <Real unit="Pa" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="impact_velocity" valueReference="113" description="Mean stagnation-line impact speed of the mass-mean particle on the tube front" causality="output" variability="continuous">
+      <Real unit="m/s" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="collision_efficiency" valueReference="114" description="Israel-Rosner collision efficiency of the mass-mean particle on a tube" causality="output" variability="continuous">
+      <Real min="0" max="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="deposition_rate" valueReference="115" description="Current fiber deposition rate in the whole exchanger" causality="output" variability="continuous">
+      <Real unit="kg/s" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="deposit_thickness" valueReference="116" description="Deposit thickness on the central windward zone (capped at half the fin gap)" causality="output" variability="continuous">
+      <Real unit="m" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="blocked_fraction" valueReference="117" description="Fraction of the fin gap closed by the deposit in the central windward zone (1 = blocked)" causality="output" variability="continuous">
+      <Real min="0" max="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="fidelity" valueReference="200" description="Fidelity level (MODEL.md 9): 0 lumped" causality="parameter" variability="fixed">
+      <Integer min="0" max="2" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="fin_type" valueReference="201" description="Fin type: 1 rectangular plate fin, 2 H fin (slot through the centre)" causality="parameter" variability="fixed">
+      <Integer min="1" max="2" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="tube_rows" valueReference="202" description="Number of heat-pipe rows in the gas direction" causality="parameter" variability="fixed">
+      <Integer min="1" max="20" start="4"/>
+    </ScalarVariable>
+    <ScalarVariable name="tubes_per_row" valueReference="203" description="Number of heat pipes per row" causality="parameter" variability="fixed">
+      <Integer min="1" max="200" start="8"/>
+    </ScalarVariable>
+    <ScalarVariable name="particle_density" valueReference="300" description="Fiber density (paper Table 1)" causality="parameter" variability="fixed">
+      <Real unit="kg/m3" min="100" max="1500" start="500"/>
+    </ScalarVariable>
+    <ScalarVariable name="particle_modulus" valueReference="301" description="Fiber relaxation modulus E1 (paper Table 1)" causality="parameter" variability="fixed">
+      <Real unit="Pa" min="100000" max="100000000000" start="37700000"/>
+    </ScalarVariable>
+    <ScalarVariable name="particle_poisson_ratio" valueReference="302" description="Fiber Poisson ratio (paper Table 1)" causality="parameter" variability="fixed">
+      <Real min="0" max="0.499" start="0.4"/>
+    </ScalarVariable>
+    <ScalarVariable name="wall_modulus" valueReference="303" description="Wall elastic modulus E2 (paper Table 1)" causality="parameter" variability="fixed">
+      <Real unit="Pa" min="100000" max="1000000000000" start="230000000"/>
+    </ScalarVariable>
+    <ScalarVariable name="wall_poisson_ratio" valueReference="304" description="Wall Poisson ratio (paper Table 1)" causality="parameter" variability="fixed">
+      <Real min="0" max="0.499" start="0.3"/>
+    </ScalarVariable>
+    <ScalarVariable name="friction_coefficient" valueReference="305" description="Effective friction coefficient f* (paper Table 1)" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="damping_factor" valueReference="306" description="Hysteresis damping factor chi (paper 3.2)" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="approach_adhesion_energy" valueReference="307" description="Surface energy omega1 on approach (MODEL.md 2)" causality="parameter" variability="fixed">
+      <Real unit="J/m2" min="0" max="1" start="0.05"/>
+    </ScalarVariable>
+    <ScalarVariable name="separation_adhesion_energy" valueReference="308" description="Surface energy omega2 on separation (MODEL.md 2)" causality="parameter" variability="fixed">
+      <Real unit="J/m2" min="0" max="5" start="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="shape_exponent" valueReference="309" description="Exponent k of the slender-shape correction psi = (1.5 AR)^k (MODEL.md 2)" causality="parameter" variability="fixed">
+      <Real min="0" max="2" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="contact_time_coefficient" valueReference="310" description="Correction coefficient a of the contact time (paper 2.3)" causality="parameter" variability="fixed">
+      <Real min="0.1" max="10" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="aspect_ratio" valueReference="311" description="Fiber aspect ratio length/width (paper: below 4)" causality="parameter" variability="fixed">
+      <Real min="1" max="4" start="2"/>
+    </ScalarVariable>
+    <ScalarVariable name="particle_size_min" valueReference="312" description="Smallest transverse fiber size (160 mesh)" causality="parameter" variability="fixed">
+      <Real unit="m" min="0.00001" max="0.001" start="0.000095"/>
+    </ScalarVariable>
+    <ScalarVariable name="particle_size_max" valueReference="313" description="Largest transverse fiber size (80 mesh)" causality="parameter" variability="fixed">
+      <Real unit="m" min="0.00001" max="0.001" start="0.0002"/>
+    </ScalarVariable>
+    <ScalarVariable name="turbulence_intensity" valueReference="314" description="Gas turbulence intensity spreading the impact speed (MODEL.md 5)" causality="parameter" variability="fixed">
+      <Real min="0" max="0.5" start="0.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="tube_outer_diameter" valueReference="320" description="Heat-pipe outer diameter" causality="parameter" variability="fixed">
+      <Real unit="m" min="0.005" max="0.1" start="0.025"/>
+    </ScalarVariable>
+    <ScalarVariable name="fin_side" valueReference="321" description="Side of the square plate fin (= transverse tube pitch)" causality="parameter" variability="fixed">
+      <Real unit="m" min="0.01" max="0.3" start="0.06"/>
+    </ScalarVariable>
+    <ScalarVariable name="fin_thickness" valueReference="322" description="Fin thickness" causality="parameter" variability="fixed">
+      <Real unit="m" min="0.0001" max="0.005" start="0.001"/>
+    </ScalarVariable>
+    <ScalarVariable name="fin_pitch" valueReference="323" description="Fin pitch along the pipe" causality="parameter" variability="fixed">
+      <Real unit="m" min="0.001" max="0.05" start="0.008"/>
+    </ScalarVariable>
+    <ScalarVariable name="fin_conductivity" valueReference="324" description="Fin material thermal conductivity (steel)" causality="parameter" variability="fixed">
+      <Real unit="W/(m.K)" min="1" max="400" start="45"/>
+    </ScalarVariable>
+    <ScalarVariable name="evaporator_length" valueReference="325" description="Finned length of each heat pipe in the exhaust duct" causality="parameter" variability="fixed">
+      <Real unit="m" min="0.05" max="5" start="0.6"/>
+    </ScalarVariable>
+    <ScalarVariable name="condenser_length" valueReference="326" description="Finned length of each heat pipe in the fresh-air duct" causality="parameter" variability="fixed">
+      <Real unit="m" min="0.05" max="5" start="0.6"/>
+    </ScalarVariable>
+    <ScalarVariable name="slot_width" valueReference="327" description="Width of the H-fin slot (fin_type 2)" causality="parameter" variability="fixed">
+      <Real unit="m" min="0.001" max="0.05" start="0.008"/>
+    </ScalarVariable>
+    <ScalarVariable name="heat_pipe_resistance" valueReference="328" description="Internal thermal resistance of one heat pipe (evaporation + condensation)" causality="parameter" variability="fixed">
+      <Real unit="K/W" min="0" max="10" start="0.02"/>
+    </ScalarVariable>
+    <ScalarVariable name="ambient_pressure" valueReference="329" description="Absolute pressure of both gas streams" causality="parameter" variability="fixed">
+      <Real unit="Pa" min="50000" max="200000" start="101325"/>
+    </ScalarVariable>
+    <ScalarVariable name="deposit_density" valueReference="340" description="Bulk density of the fiber deposit mat (MODEL.md 7)" causality="parameter" variability="fixed">
+      <Real unit="kg/m3" min="10" max="1500" start="150"/>
+    </ScalarVariable>
+    <ScalarVariable name="deposit_conductivity" valueReference="341" description="Thermal conductivity of the deposit mat (MODEL.md 7)" causality="parameter" variability="fixed">
+      <Real unit="W/(m.K)" min="0.01" max="1" start="0.07"/>
+    </ScalarVariable>
+    <ScalarVariable name="removal_coefficient" valueReference="342" description="Kern-Seaton removal coefficient B: removal rate B tau_w m (MODEL.md 7)" causality="parameter" variability="fixed">
+      <Real unit="1/(Pa.s)" min="0" max="1" start="0.00002"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
+      <Unknown index="17"/>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
+      <Unknown index="23"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
+      <Unknown index="17"/>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
+      <Unknown index="23"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
