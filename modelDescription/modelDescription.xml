@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FoulingHeatExchanger" guid="{9336f191-7b7b-66ab-4f04-76c78b3de822}" description="Heat-pipe heat exchanger recovering heat from wood-fiber dryer exhaust while fiber dust fouls its fins (Pan et al.): deposit growth, fouling resistance, recovered heat" generationTool="fmu_build 0.1.0 (fmi-schema 0.8.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FoulingHeatExchanger" guid="{b532ccab-38a6-30fb-ea6c-4867cfc55b5a}" description="Heat-pipe heat exchanger recovering heat from wood-fiber dryer exhaust while fiber dust fouls its fins (Pan et al.): deposit growth, fouling resistance, recovered heat" generationTool="fmu_build 0.1.0 (fmi-schema 0.8.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FoulingHeatExchanger" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -181,8 +181,8 @@
     <ScalarVariable name="particle_size_max" valueReference="313" description="Largest transverse fiber size (80 mesh)" causality="parameter" variability="fixed">
       <Real unit="m" min="0.00001" max="0.001" start="0.0002"/>
     </ScalarVariable>
-    <ScalarVariable name="turbulence_intensity" valueReference="314" description="Gas turbulence intensity spreading the impact speed (MODEL.md 5)" causality="parameter" variability="fixed">
-      <Real min="0" max="0.5" start="0.1"/>
+    <ScalarVariable name="turbulence_intensity" valueReference="314" description="Gas turbulence intensity spreading the impact speed (MODEL.md 5; 0.15: tube-bank turbulence, see README)" causality="parameter" variability="fixed">
+      <Real min="0" max="0.5" start="0.15"/>
     </ScalarVariable>
     <ScalarVariable name="tube_outer_diameter" valueReference="320" description="Heat-pipe outer diameter" causality="parameter" variability="fixed">
       <Real unit="m" min="0.005" max="0.1" start="0.025"/>
@@ -213,6 +213,9 @@
     </ScalarVariable>
     <ScalarVariable name="ambient_pressure" valueReference="329" description="Absolute pressure of both gas streams" causality="parameter" variability="fixed">
       <Real unit="Pa" min="50000" max="200000" start="101325"/>
+    </ScalarVariable>
+    <ScalarVariable name="slot_heat_transfer_factor" valueReference="330" description="H-fin gas-side film coefficient relative to the plate fin&apos;s (fin_type 2; slot edges restart the boundary layer)" causality="parameter" variability="fixed">
+      <Real min="0.5" max="2" start="1.1"/>
     </ScalarVariable>
     <ScalarVariable name="deposit_density" valueReference="340" description="Bulk density of the fiber deposit mat (MODEL.md 7)" causality="parameter" variability="fixed">
       <Real unit="kg/m3" min="10" max="1500" start="150"/>
