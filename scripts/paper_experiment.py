@@ -1,0 +1,151 @@
+#!/usr/bin/env python3
+"""The paper's experiment through the FMU: 5 h of exhaust at 3 m/s and 80 degC carrying
+150 mg/m3 of fiber dust, fresh air at 20 degC and 3 m/s, for the rectangular fin (fin_type 1)
+and the H fin (fin_type 2).
+
+Prints a summary table and writes out/paper_experiment.csv and out/paper_experiment.png.
+Run after `cargo run --release -p fmu_build` (scripts/run.sh does both).
+"""
+
+import argparse
+import csv
+import math
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from fmpy import simulate_fmu  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+INPUTS = {
+    "gas_velocity": 3.0,  # m/s
+    "gas_temperature": 353.15,  # K, 80 degC
+    "cold_air_temperature": 293.15,  # K, 20 degC
+    "cold_air_velocity": 3.0,  # m/s
+    "dust_concentration": 150e-6,  # kg/m3, 150 mg/m3
+}
+STOP_TIME = 5 * 3600.0  # s
+STEP = 60.0  # s
+FINS = {1: "rectangular fin", 2: "H fin"}
+RECORDED = [
+    "deposited_mass",
+    "deposited_mass_center",
+    "deposited_mass_edge",
+    "recovered_heat",
+    "recovered_energy",
+    "pressure_drop",
+    "fouling_resistance",
+    "effectiveness",
+    "critical_velocity",
+    "critical_angle",
+]
+
+
+def run(fmu: Path, fin_type: int) -> np.ndarray:
+    dtype = [("time", np.float64)] + [(name, np.float64) for name in INPUTS]
+    signal = np.array([(t, *INPUTS.values()) for t in (0.0, STOP_TIME)], dtype=dtype)
+    return simulate_fmu(
+        str(fmu),
+        start_time=0.0,
+        stop_time=STOP_TIME,
+        output_interval=STEP,
+        input=signal,
+        start_values={"fin_type": fin_type},
+        output=RECORDED,
+    )
+
+
+def summary(result: np.ndarray) -> dict:
+    duration = result["time"][-1] - result["time"][0]
+    q0 = result["recovered_heat"][0]
+    energy = result["recovered_energy"][-1]
+    return {
+        "deposit total (g)": 1e3 * result["deposited_mass"][-1],
+        "deposit center (g)": 1e3 * result["deposited_mass_center"][-1],
+        "deposit edge (g)": 1e3 * result["deposited_mass_edge"][-1],
+        "recovered heat start (kW)": 1e-3 * q0,
+        "recovered heat end (kW)": 1e-3 * result["recovered_heat"][-1],
+        "energy recovered (kWh)": energy / 3.6e6,
+        # The inputs are constant, so the clean exchanger would have kept recovering q0.
+        "heat lost to fouling (kWh)": (q0 * duration - energy) / 3.6e6,
+        "pressure drop start (Pa)": result["pressure_drop"][0],
+        "pressure drop end (Pa)": result["pressure_drop"][-1],
+        "critical velocity (m/s)": result["critical_velocity"][-1],
+        "critical angle (deg)": math.degrees(result["critical_angle"][-1]),
+    }
+
+
+def print_table(summaries: dict) -> None:
+    keys = list(next(iter(summaries.values())))
+    width = max(len(k) for k in keys)
+    print(f"Paper experiment: {STOP_TIME / 3600:g} h, gas 3 m/s at 80 degC, 150 mg/m3, fresh air 20 degC")
+    print(f"{'':{width}}  " + "  ".join(f"{FINS[f]:>15}" for f in summaries))
+    for key in keys:
+        print(f"{key:{width}}  " + "  ".join(f"{s[key]:15.4g}" for s in summaries.values()))
+    print("heat lost to fouling = Q(0) x 5 h - recovered energy (constant inputs: Q(0) is the clean rate)")
+
+
+def write_csv(path: Path, results: dict) -> None:
+    columns = ["time_s"]
+    for fin in results:
+        columns += [f"fin{fin}_{name}" for name in RECORDED]
+    time = next(iter(results.values()))["time"]
+    with path.open("w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(columns)
+        for i, t in enumerate(time):
+            row = [f"{t:g}"]
+            for result in results.values():
+                row += [repr(float(result[name][i])) for name in RECORDED]
+            writer.writerow(row)
+
+
+def plot(path: Path, results: dict) -> None:
+    fig, (ax_m, ax_q) = plt.subplots(2, 1, figsize=(8, 8), sharex=True)
+    for fin, result in results.items():
+        hours = result["time"] / 3600.0
+        (line,) = ax_m.plot(hours, 1e3 * result["deposited_mass"], label=f"{FINS[fin]}: total")
+        ax_m.plot(
+            hours,
+            1e3 * result["deposited_mass_center"],
+            "--",
+            color=line.get_color(),
+            label=f"{FINS[fin]}: central windward zone",
+        )
+        ax_q.plot(hours, 1e-3 * result["recovered_heat"], color=line.get_color(), label=FINS[fin])
+    ax_m.set_ylabel("deposited fiber mass (g)")
+    ax_m.set_title("Fiber deposit, 3 m/s exhaust at 80 °C, 150 mg/m³")
+    ax_m.legend()
+    ax_m.grid(True, alpha=0.3)
+    ax_q.set_ylabel("recovered heat (kW)")
+    ax_q.set_xlabel("time (h)")
+    ax_q.legend()
+    ax_q.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--fmu", type=Path, default=ROOT / "target/fmu/FoulingHeatExchanger.fmu")
+    parser.add_argument("--out", type=Path, default=ROOT / "out")
+    args = parser.parse_args(argv)
+    if not args.fmu.is_file():
+        print(f"{args.fmu} is missing: run `cargo run --release -p fmu_build` first", file=sys.stderr)
+        return 1
+    args.out.mkdir(parents=True, exist_ok=True)
+    results = {fin: run(args.fmu, fin) for fin in FINS}
+    print_table({fin: summary(r) for fin, r in results.items()})
+    write_csv(args.out / "paper_experiment.csv", results)
+    plot(args.out / "paper_experiment.png", results)
+    print(f"wrote {args.out / 'paper_experiment.csv'} and {args.out / 'paper_experiment.png'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

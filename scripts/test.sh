@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# The whole suite: formatting, lints, the FMU build (a stale committed modelDescription.xml fails),
+# the Rust tests and the Python tests through fmpy. Exits non-zero on any failure; pytest's summary
+# line is the last thing printed.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+# The Rust test hosts (fmi-sys, fmi) run bindgen, which needs libclang. The FMU itself does not.
+if ! ldconfig -p 2>/dev/null | grep 'libclang' >/dev/null; then
+    echo "== installing libclang-dev (for bindgen in the Rust test hosts)"
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -qq
+    apt-get install -y -qq libclang-dev >/dev/null
+fi
+
+echo "== Python environment"
+if [ ! -x .venv/bin/python ]; then
+    python3 -m venv .venv
+fi
+.venv/bin/python -m pip install --quiet --disable-pip-version-check -r tests/python/requirements.txt
+
+echo "== cargo fmt --check"
+cargo fmt --all -- --check
+
+echo "== cargo clippy"
+cargo clippy --workspace --all-targets -- -D warnings
+
+echo "== FMU build (fails when modelDescription/modelDescription.xml is stale)"
+cargo run --release -p fmu_build -- --check
+
+echo "== cargo test"
+cargo test --workspace
+
+echo "== pytest"
+.venv/bin/python -m pytest tests/python -q
