@@ -1,0 +1,302 @@
+//! The one guard every export with an instance runs through: null check, call-state check,
+//! `catch_unwind`, mapping of the body's result to an `fmi2Status` with its log line, and the one
+//! place where the instance's call state changes.
+//!
+//! Worst status wins and there is one exit: a body returns an [`Outcome`] (OK, warning or discard,
+//! optionally with a message and a next state) or a [`Failure`] (fmi2Error). A panic becomes
+//! fmi2Fatal, is logged with its message and location, and leaves the instance in
+//! [`CallState::Fatal`].
+
+use super::call_state::{allowed, Call, CallState};
+use super::instance::Instance;
+use super::types::{
+    fmi2Component, fmi2Discard, fmi2Error, fmi2Fatal, fmi2OK, fmi2Status, fmi2Warning,
+};
+use std::cell::{Cell, RefCell};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::Once;
+
+/// The statuses a call of this FMU can end with (never fmi2Pending: no asynchronous steps).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Status {
+    Ok,
+    Warning,
+    Discard,
+    Error,
+    Fatal,
+}
+
+impl Status {
+    /// The C enumerator.
+    pub fn to_c(self) -> fmi2Status {
+        match self {
+            Status::Ok => fmi2OK,
+            Status::Warning => fmi2Warning,
+            Status::Discard => fmi2Discard,
+            Status::Error => fmi2Error,
+            Status::Fatal => fmi2Fatal,
+        }
+    }
+}
+
+/// What a successful (OK, warning or discard) call ends with.
+#[derive(Debug, PartialEq)]
+pub struct Outcome {
+    status: Status,
+    message: Option<String>,
+    next: Option<CallState>,
+}
+
+impl Outcome {
+    /// fmi2OK, nothing to say, state unchanged.
+    pub fn ok() -> Self {
+        Outcome {
+            status: Status::Ok,
+            message: None,
+            next: None,
+        }
+    }
+
+    /// fmi2OK with a `logEvents` message.
+    pub fn event(message: impl Into<String>) -> Self {
+        Outcome {
+            message: Some(message.into()),
+            ..Outcome::ok()
+        }
+    }
+
+    /// fmi2Warning with its message (always logged).
+    pub fn warning(message: impl Into<String>) -> Self {
+        Outcome {
+            status: Status::Warning,
+            ..Outcome::event(message)
+        }
+    }
+
+    /// fmi2Discard with its message (always logged).
+    pub fn discard(message: impl Into<String>) -> Self {
+        Outcome {
+            status: Status::Discard,
+            ..Outcome::event(message)
+        }
+    }
+
+    /// The same outcome, moving the instance to `state`.
+    pub fn then_enter(self, state: CallState) -> Self {
+        Outcome {
+            next: Some(state),
+            ..self
+        }
+    }
+}
+
+/// Why a call returns fmi2Error.
+#[derive(Debug, PartialEq)]
+pub struct Failure {
+    message: String,
+    breaks_instance: bool,
+}
+
+impl Failure {
+    /// The call was refused before it changed anything (bad argument, value out of range, wrong
+    /// communication point): fmi2Error, and the instance stays in its state and usable. The
+    /// standard allows this ("the FMU may continue if its state is consistent"), and it keeps a
+    /// plant simulation alive after one bad input.
+    pub fn refused(message: impl Into<String>) -> Self {
+        Failure {
+            message: message.into(),
+            breaks_instance: false,
+        }
+    }
+
+    /// The call failed after it began to change the instance: fmi2Error and the Error state.
+    pub fn broken(message: impl Into<String>) -> Self {
+        Failure {
+            message: message.into(),
+            breaks_instance: true,
+        }
+    }
+}
+
+/// What every body returns.
+pub type CallResult = Result<Outcome, Failure>;
+
+/// Runs `body` on the instance behind `c` as the export `call`. Returns fmi2Error for a NULL
+/// component (there is no logger to tell).
+///
+/// # Safety
+/// `c` is NULL or a pointer returned by `fmi2Instantiate`, not yet freed, and not used by another
+/// thread during the call (the FMI contract).
+pub unsafe fn guard(
+    c: fmi2Component,
+    call: Call,
+    body: impl FnOnce(&mut Instance) -> CallResult,
+) -> fmi2Status {
+    if c.is_null() {
+        return fmi2Error;
+    }
+    // SAFETY: by this function's contract a non-NULL `c` is a live, exclusively used instance
+    // created by `Box::into_raw` in fmi2Instantiate.
+    let instance = unsafe { &mut *c.cast::<Instance>() };
+    run(instance, call, body).to_c()
+}
+
+/// The safe part of [`guard`]: state check, panic catching, logging, state update.
+pub fn run(
+    instance: &mut Instance,
+    call: Call,
+    body: impl FnOnce(&mut Instance) -> CallResult,
+) -> Status {
+    let name = call.name();
+    if !allowed(call).contains(instance.state) {
+        let message = format!(
+            "{name}: illegal call sequence (the instance is in state {:?})",
+            instance.state
+        );
+        instance.logger.log(Status::Error, &message);
+        return Status::Error;
+    }
+    match catch_panic(|| body(instance)) {
+        Ok(Ok(outcome)) => apply_outcome(instance, &name, outcome),
+        Ok(Err(failure)) => apply_failure(instance, &name, failure),
+        Err(panic_message) => {
+            instance.state = CallState::Fatal;
+            let message = format!(
+                "{name}: internal error, the instance is unusable and can only be freed: {panic_message}"
+            );
+            instance.logger.log(Status::Fatal, &message);
+            Status::Fatal
+        }
+    }
+}
+
+fn apply_outcome(instance: &mut Instance, name: &str, outcome: Outcome) -> Status {
+    if let Some(message) = &outcome.message {
+        instance
+            .logger
+            .log(outcome.status, &format!("{name}: {message}"));
+    }
+    if let Some(next) = outcome.next {
+        instance.state = next;
+    }
+    outcome.status
+}
+
+fn apply_failure(instance: &mut Instance, name: &str, failure: Failure) -> Status {
+    if failure.breaks_instance {
+        instance.state = CallState::Error;
+    }
+    instance
+        .logger
+        .log(Status::Error, &format!("{name}: {}", failure.message));
+    Status::Error
+}
+
+thread_local! {
+    /// Whether this thread is inside [`catch_panic`]; the hook then records instead of printing.
+    static CATCHING: Cell<bool> = const { Cell::new(false) };
+    /// The last panic message recorded by the hook on this thread.
+    static PANIC_MESSAGE: RefCell<Option<String>> = const { RefCell::new(None) };
+}
+
+/// Installs, once per process, a panic hook that records the message of a panic inside
+/// [`catch_panic`] instead of printing it to stderr, and defers to the previous hook elsewhere.
+/// The hook is the only process-wide item of the FMI layer and it holds no instance data: what it
+/// records is thread-local.
+fn install_panic_hook() {
+    static INSTALL: Once = Once::new();
+    INSTALL.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if CATCHING.with(Cell::get) {
+                PANIC_MESSAGE.with(|m| *m.borrow_mut() = Some(info.to_string()));
+            } else {
+                previous(info);
+            }
+        }));
+    });
+}
+
+/// Runs `f`; a panic becomes `Err(message with location)`, printed nowhere.
+pub fn catch_panic<T>(f: impl FnOnce() -> T) -> Result<T, String> {
+    install_panic_hook();
+    let was_catching = CATCHING.with(|c| c.replace(true));
+    let result = catch_unwind(AssertUnwindSafe(f));
+    CATCHING.with(|c| c.set(was_catching));
+    result.map_err(|payload| {
+        PANIC_MESSAGE
+            .with(|m| m.borrow_mut().take())
+            .or_else(|| payload.downcast_ref::<&str>().map(|s| s.to_string()))
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "panic without a message".to_string())
+            .replace('\n', " ")
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmi2::instance::tests::{instance_with_log, Log};
+
+    fn logged(log: &Log) -> Vec<(fmi2Status, String, String)> {
+        log.borrow().clone()
+    }
+
+    #[test]
+    fn a_panic_becomes_fatal_logged_and_final() {
+        let (mut instance, log) = instance_with_log();
+        let status = run(&mut instance, Call::Terminate, |_| Ok(Outcome::ok()));
+        assert_eq!(status, Status::Error, "Terminate before initialization");
+        instance.state = CallState::StepComplete;
+        let status = run(&mut instance, Call::DoStep, |_| panic!("boom at 100%"));
+        assert_eq!(status, Status::Fatal);
+        assert_eq!(instance.state, CallState::Fatal);
+        let (code, category, message) = logged(&log).pop().unwrap();
+        assert_eq!((code, category.as_str()), (fmi2Fatal, "logStatusFatal"));
+        assert!(
+            message.contains("boom at 100%%") && message.contains("guard.rs"),
+            "{message}"
+        );
+        let status = run(&mut instance, Call::GetReal, |_| Ok(Outcome::ok()));
+        assert_eq!(status, Status::Error, "nothing but free after fatal");
+    }
+
+    #[test]
+    fn refused_keeps_state_broken_enters_error() {
+        let (mut instance, log) = instance_with_log();
+        let status = run(&mut instance, Call::SetReal, |_| {
+            Err(Failure::refused("no"))
+        });
+        assert_eq!(
+            (status, instance.state),
+            (Status::Error, CallState::Instantiated)
+        );
+        let status = run(&mut instance, Call::SetReal, |_| {
+            Err(Failure::broken("worse"))
+        });
+        assert_eq!((status, instance.state), (Status::Error, CallState::Error));
+        let messages: Vec<String> = logged(&log).into_iter().map(|m| m.2).collect();
+        assert_eq!(messages, ["fmi2SetReal: no", "fmi2SetReal: worse"]);
+    }
+
+    #[test]
+    fn outcomes_set_status_state_and_message() {
+        let (mut instance, log) = instance_with_log();
+        let status = run(&mut instance, Call::EnterInitializationMode, |_| {
+            Ok(Outcome::warning("careful").then_enter(CallState::InitializationMode))
+        });
+        assert_eq!(status, Status::Warning);
+        assert_eq!(instance.state, CallState::InitializationMode);
+        let (code, category, message) = logged(&log).pop().unwrap();
+        assert_eq!(code, fmi2Warning);
+        assert_eq!(category, "logStatusWarning");
+        assert_eq!(message, "fmi2EnterInitializationMode: careful");
+    }
+
+    #[test]
+    fn catch_panic_passes_values_through() {
+        assert_eq!(catch_panic(|| 7), Ok(7));
+        let message = catch_panic(|| -> i32 { panic!("{}", String::from("owned")) }).unwrap_err();
+        assert!(message.contains("owned"));
+    }
+}

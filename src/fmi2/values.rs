@@ -1,0 +1,290 @@
+//! `fmi2Get*` / `fmi2Set*` for Real, Integer and Boolean, one generic path over the variable
+//! table; String has no variables and reuses the same lookup.
+//!
+//! A set is all or nothing: every value is checked (known reference, right type, settable in the
+//! current state, finite and within the declared bounds, supported by the model) before any is
+//! written, so a refused call leaves every variable as it was.
+
+use super::call_state::{may_set, set_refusal};
+use super::guard::{CallResult, Failure, Outcome};
+use super::instance::Instance;
+use super::types::{fmi2Boolean, fmi2False, fmi2Integer, fmi2Real, fmi2True, fmi2ValueReference};
+use crate::model::Model;
+use crate::variables::{self, Access, Causality, Variable};
+use std::borrow::Cow;
+use std::fmt::Display;
+
+/// One FMI base type: its C representation, its model representation and its accessors.
+pub trait ValueKind {
+    /// The element type of the C array.
+    type C: Copy + Display;
+    /// The field type in the model.
+    type M: Copy + Display;
+    /// "Real", "Integer", "Boolean".
+    const NAME: &'static str;
+    /// Getter and setter of `access` if it is of this kind.
+    fn accessors(access: &Access) -> Option<Accessors<Self::M>>;
+    fn to_c(value: Self::M) -> Self::C;
+    fn to_model(value: Self::C) -> Self::M;
+    /// The value as [`variables::check_value`] checks it.
+    fn as_f64(value: Self::M) -> f64;
+}
+
+/// Getter and optional setter of one variable.
+pub type Accessors<M> = (fn(&Model) -> M, Option<fn(&mut Model, M)>);
+
+/// A checked write: the setter and the value.
+type Write<M> = (fn(&mut Model, M), M);
+
+pub struct Real;
+pub struct Integer;
+pub struct Boolean;
+
+impl ValueKind for Real {
+    type C = fmi2Real;
+    type M = f64;
+    const NAME: &'static str = "Real";
+    fn accessors(access: &Access) -> Option<Accessors<f64>> {
+        match *access {
+            Access::Real { get, set } => Some((get, set)),
+            _ => None,
+        }
+    }
+    fn to_c(value: f64) -> fmi2Real {
+        value
+    }
+    fn to_model(value: fmi2Real) -> f64 {
+        value
+    }
+    fn as_f64(value: f64) -> f64 {
+        value
+    }
+}
+
+impl ValueKind for Integer {
+    type C = fmi2Integer;
+    type M = i32;
+    const NAME: &'static str = "Integer";
+    fn accessors(access: &Access) -> Option<Accessors<i32>> {
+        match *access {
+            Access::Integer { get, set } => Some((get, set)),
+            _ => None,
+        }
+    }
+    fn to_c(value: i32) -> fmi2Integer {
+        value
+    }
+    fn to_model(value: fmi2Integer) -> i32 {
+        value
+    }
+    fn as_f64(value: i32) -> f64 {
+        f64::from(value)
+    }
+}
+
+impl ValueKind for Boolean {
+    type C = fmi2Boolean;
+    type M = bool;
+    const NAME: &'static str = "Boolean";
+    fn accessors(access: &Access) -> Option<Accessors<bool>> {
+        match *access {
+            Access::Boolean { get, set } => Some((get, set)),
+            _ => None,
+        }
+    }
+    fn to_c(value: bool) -> fmi2Boolean {
+        if value {
+            fmi2True
+        } else {
+            fmi2False
+        }
+    }
+    /// Any nonzero value is true (C convention).
+    fn to_model(value: fmi2Boolean) -> bool {
+        value != fmi2False
+    }
+    fn as_f64(value: bool) -> f64 {
+        f64::from(u8::from(value))
+    }
+}
+
+/// The row of `vr`, checked to be of the type `type_name` by `typed` (which returns its accessors).
+pub fn lookup<A>(
+    vr: fmi2ValueReference,
+    type_name: &str,
+    typed: impl Fn(&Access) -> Option<A>,
+) -> Result<(&'static Variable, A), Failure> {
+    let variable = variables::by_value_reference(vr)
+        .ok_or_else(|| Failure::refused(format!("unknown value reference {vr}")))?;
+    let accessors = typed(&variable.access).ok_or_else(|| {
+        Failure::refused(format!(
+            "value reference {vr} ({}) is a {:?}, not a {type_name}",
+            variable.name,
+            variable.base_type()
+        ))
+    })?;
+    Ok((variable, accessors))
+}
+
+/// Reads the variables `vrs` into `out` (same length).
+pub fn get_values<K: ValueKind>(
+    instance: &mut Instance,
+    vrs: &[fmi2ValueReference],
+    out: &mut [K::C],
+) -> CallResult {
+    let found = vrs
+        .iter()
+        .map(|&vr| lookup(vr, K::NAME, K::accessors))
+        .collect::<Result<Vec<_>, _>>()?;
+    let wants_output = found.iter().any(|(v, _)| v.causality == Causality::Output);
+    let model = readable_model(instance, wants_output)?;
+    for (slot, (_, (get, _))) in out.iter_mut().zip(&found) {
+        *slot = K::to_c(get(&model));
+    }
+    Ok(Outcome::ok())
+}
+
+/// The model to read from, outputs up to date. Before initialization has ended the outputs are
+/// those the initialization will compute, from a trial initialization of a copy.
+fn readable_model(instance: &mut Instance, wants_output: bool) -> Result<Cow<'_, Model>, Failure> {
+    if wants_output && !instance.model.is_initialized() {
+        let mut trial = instance.model.clone();
+        trial
+            .initialize(instance.experiment.start_time)
+            .map_err(|e| Failure::refused(format!("outputs cannot be computed yet: {e}")))?;
+        return Ok(Cow::Owned(trial));
+    }
+    instance.model.refresh_outputs();
+    Ok(Cow::Borrowed(&instance.model))
+}
+
+/// Writes `values` to the variables `vrs` (same length), all or nothing.
+pub fn set_values<K: ValueKind>(
+    instance: &mut Instance,
+    vrs: &[fmi2ValueReference],
+    values: &[K::C],
+) -> CallResult {
+    let writes = vrs
+        .iter()
+        .zip(values)
+        .map(|(&vr, &value)| checked_write::<K>(instance, vr, K::to_model(value)))
+        .collect::<Result<Vec<_>, _>>()?;
+    for (set, value) in writes {
+        set(&mut instance.model, value);
+    }
+    if !vrs.is_empty() {
+        instance.model.mark_inputs_changed();
+    }
+    Ok(Outcome::ok())
+}
+
+/// The setter of `vr` and the value, if `value` may be written to it now.
+fn checked_write<K: ValueKind>(
+    instance: &Instance,
+    vr: fmi2ValueReference,
+    value: K::M,
+) -> Result<Write<K::M>, Failure> {
+    let (variable, (get, set)) = lookup(vr, K::NAME, K::accessors)?;
+    let set = set
+        .filter(|_| may_set(variable, instance.state))
+        .ok_or_else(|| Failure::refused(set_refusal(variable, instance.state)))?;
+    variables::check_value(variable, K::as_f64(value)).map_err(|reason| {
+        Failure::refused(format!(
+            "{reason} (declared range [{}, {}]); {} keeps its value {}",
+            variable.min.unwrap_or(f64::NEG_INFINITY),
+            variable.max.unwrap_or(f64::INFINITY),
+            variable.name,
+            get(&instance.model)
+        ))
+    })?;
+    Ok((set, value))
+}
+
+/// `fmi2GetString` / `fmi2SetString`: there are no String variables, so any reference is refused
+/// (unknown, or of another type) and an empty request succeeds.
+pub fn no_string_values(vrs: &[fmi2ValueReference]) -> CallResult {
+    for &vr in vrs {
+        lookup(vr, "String", |_| None::<()>)?;
+    }
+    Ok(Outcome::ok())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmi2::call_state::CallState;
+    use crate::fmi2::instance::tests::instance_with_log;
+    use crate::variables::by_name;
+
+    fn vr(name: &str) -> fmi2ValueReference {
+        by_name(name).unwrap().value_reference
+    }
+
+    #[test]
+    fn set_is_all_or_nothing() {
+        let (mut instance, _) = instance_with_log();
+        let before = instance.model.clone();
+        let refs = [vr("gas_velocity"), vr("gas_temperature")];
+        let err = set_values::<Real>(&mut instance, &refs, &[5.0, f64::NAN]).unwrap_err();
+        assert!(format!("{err:?}").contains("gas_temperature = NaN"));
+        assert_eq!(instance.model, before);
+        set_values::<Real>(&mut instance, &refs, &[5.0, 400.0]).unwrap();
+        assert_eq!(instance.model.inputs.gas_velocity, 5.0);
+    }
+
+    #[test]
+    fn out_of_range_message_names_bounds_and_old_value() {
+        let (mut instance, _) = instance_with_log();
+        let err = set_values::<Real>(&mut instance, &[vr("gas_velocity")], &[31.0]).unwrap_err();
+        let text = format!("{err:?}");
+        assert!(text.contains("gas_velocity = 31"), "{text}");
+        assert!(
+            text.contains("[0, 30]") && text.contains("keeps its value 3"),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn types_and_references_are_checked() {
+        let (mut instance, _) = instance_with_log();
+        let err = set_values::<Integer>(&mut instance, &[vr("gas_velocity")], &[1]).unwrap_err();
+        assert!(format!("{err:?}").contains("is a Real, not a Integer"));
+        let err = set_values::<Real>(&mut instance, &[9999], &[1.0]).unwrap_err();
+        assert_eq!(err, Failure::refused("unknown value reference 9999"));
+        let err = set_values::<Real>(&mut instance, &[vr("deposited_mass")], &[1.0]).unwrap_err();
+        assert!(format!("{err:?}").contains("is an output"));
+        assert!(no_string_values(&[]).is_ok());
+        assert!(no_string_values(&[vr("fidelity")]).is_err());
+    }
+
+    #[test]
+    fn integers_checked_by_model_support_and_readable_after_init() {
+        let (mut instance, _) = instance_with_log();
+        let err = set_values::<Integer>(&mut instance, &[vr("fidelity")], &[1]).unwrap_err();
+        assert!(format!("{err:?}").contains("not implemented"));
+        set_values::<Integer>(&mut instance, &[vr("fin_type")], &[2]).unwrap();
+        instance.state = CallState::InitializationMode;
+        let mut out = [0; 1];
+        get_values::<Integer>(&mut instance, &[vr("fin_type")], &mut out).unwrap();
+        assert_eq!(out, [2]);
+    }
+
+    #[test]
+    fn outputs_in_initialization_mode_come_from_a_trial_initialization() {
+        let (mut instance, _) = instance_with_log();
+        instance.state = CallState::InitializationMode;
+        let mut out = [f64::NAN];
+        get_values::<Real>(&mut instance, &[vr("recovered_heat")], &mut out).unwrap();
+        let mut expected = Model::new();
+        expected.initialize(0.0).unwrap();
+        assert_eq!(out[0].to_bits(), expected.outputs.recovered_heat.to_bits());
+        assert!(!instance.model.is_initialized());
+    }
+
+    #[test]
+    fn boolean_nonzero_is_true() {
+        assert!(Boolean::to_model(-7));
+        assert!(!Boolean::to_model(0));
+        assert_eq!(Boolean::to_c(true), 1);
+    }
+}
