@@ -85,7 +85,7 @@ def print_table(summaries: dict) -> None:
     print(f"Paper experiment: {STOP_TIME / 3600:g} h, gas 3 m/s at 80 degC, 150 mg/m3, fresh air 20 degC")
     print(f"{'':{width}}  " + "  ".join(f"{FINS[f]:>15}" for f in summaries))
     for key in keys:
-        print(f"{key:{width}}  " + "  ".join(f"{s[key]:15.4g}" for s in summaries.values()))
+        print(f"{key:{width}}  " + "  ".join(f"{s[key]:15.6g}" for s in summaries.values()))
     print("heat lost to fouling = Q(0) x 5 h - recovered energy (constant inputs: Q(0) is the clean rate)")
 
 
