@@ -6,8 +6,9 @@
 use crate::physics::contact::ContactProperties;
 use crate::physics::deposit::kern_seaton_step;
 use crate::physics::exchanger::{BankGeometry, FinType};
-use crate::physics::lumped::{
-    Conditions, ExchangerDesign, HeatState, LumpedExchanger, OperatingPoint, CENTER, EDGE, ZONES,
+use crate::physics::fouling::{
+    Conditions, ExchangerDesign, FoulingExchanger, HeatState, OperatingPoint, Resolution, Switches,
+    CENTER, EDGE, ZONES,
 };
 use crate::physics::particle::SizeDistribution;
 use serde::{Deserialize, Serialize};
@@ -20,6 +21,9 @@ pub struct Parameters {
     pub fin_type: i32,
     pub tube_rows: i32,
     pub tubes_per_row: i32,
+    pub size_bins: i32,
+    pub angular_zones: i32,
+    pub deposit_removal: bool,
     pub particle_density: f64,
     pub particle_modulus: f64,
     pub particle_poisson_ratio: f64,
@@ -87,6 +91,7 @@ pub struct Outputs {
     pub deposition_rate: f64,
     pub deposit_thickness: f64,
     pub blocked_fraction: f64,
+    pub deposited_mass_front_row: f64,
 }
 
 /// Why the model refused a call. The message names the offending quantity and its value.
@@ -147,14 +152,15 @@ pub struct Model {
     pub outputs: Outputs,
     /// Current simulation time, s.
     time: f64,
-    /// Deposit mass per zone of the exchanger (central windward, rest), kg.
-    zone_mass: [f64; ZONES],
-    /// Zones whose blocking was already reported.
-    blocked_reported: [bool; ZONES],
+    /// Deposit mass per stored zone, kg: [`ZONES`] per stored row (central windward, rest);
+    /// one stored row holding the whole exchanger at fidelity 0.
+    zone_mass: Vec<f64>,
+    /// Stored zones whose blocking was already reported.
+    blocked_reported: Vec<bool>,
     /// Whether the algebraic outputs must be recomputed (inputs changed since the last step).
     outputs_stale: bool,
     /// Derived, parameter-only quantities; `None` before initialization.
-    plan: Option<LumpedExchanger>,
+    plan: Option<FoulingExchanger>,
 }
 
 impl Default for Model {
@@ -171,8 +177,8 @@ impl Model {
             inputs: Inputs::default(),
             outputs: Outputs::default(),
             time: 0.0,
-            zone_mass: [0.0; ZONES],
-            blocked_reported: [false; ZONES],
+            zone_mass: Vec::new(),
+            blocked_reported: Vec::new(),
             outputs_stale: true,
             plan: None,
         };
@@ -191,9 +197,9 @@ impl Model {
 
     /// Rejects values the model cannot run with although they are inside the declared range.
     pub fn check_supported(name: &str, value: f64) -> Result<(), String> {
-        if name == "fidelity" && value != 0.0 {
+        if name == "fidelity" && value > 1.0 {
             return Err(format!(
-                "fidelity = {value} is not implemented yet: only level 0 (lumped) is available"
+                "fidelity = {value} is not implemented yet: levels 0 (lumped) and 1 (zonal) are available"
             ));
         }
         Ok(())
@@ -294,16 +300,53 @@ impl Model {
         }
         Self::check_supported("fidelity", f64::from(self.params.fidelity))
             .map_err(ModelError::InvalidParameters)?;
-        let exchanger =
-            LumpedExchanger::new(self.design()?).map_err(ModelError::InvalidParameters)?;
+        let exchanger = self
+            .build_exchanger()
+            .map_err(ModelError::InvalidParameters)?;
+        self.zone_mass = vec![0.0; exchanger.stored_zones()];
+        self.blocked_reported = vec![false; exchanger.stored_zones()];
         self.plan = Some(exchanger);
         self.time = start_time;
-        self.zone_mass = [0.0; ZONES];
-        self.blocked_reported = [false; ZONES];
         self.outputs = Outputs::default();
         self.outputs_stale = true;
         self.refresh_outputs();
         Ok(())
+    }
+
+    /// The resolution of the fidelity level (MODEL.md §9).
+    pub fn resolution(&self) -> Result<Resolution, String> {
+        let p = &self.params;
+        let count = |name: &str, value: i32| {
+            usize::try_from(value)
+                .ok()
+                .filter(|&n| n > 0)
+                .ok_or_else(|| format!("{name} = {value} must be at least 1"))
+        };
+        Ok(match p.fidelity {
+            0 => Resolution {
+                size_bins: None,
+                angular_zones: None,
+                resolve_rows: false,
+            },
+            1 => Resolution {
+                size_bins: Some(count("size_bins", p.size_bins)?),
+                angular_zones: Some(count("angular_zones", p.angular_zones)?),
+                resolve_rows: true,
+            },
+            other => return Err(format!("fidelity = {other} is not available")),
+        })
+    }
+
+    /// The scene switches (each off costs nothing).
+    pub fn switches(&self) -> Switches {
+        Switches {
+            deposit_removal: self.params.deposit_removal,
+        }
+    }
+
+    fn build_exchanger(&self) -> Result<FoulingExchanger, String> {
+        let design = self.design().map_err(|e| e.to_string())?;
+        FoulingExchanger::new(design, self.resolution()?, self.switches())
     }
 
     fn conditions(&self) -> Conditions {
@@ -329,17 +372,19 @@ impl Model {
         }
         let exchanger = self.plan.as_ref().ok_or(ModelError::NotInitialized)?;
         let op = exchanger.operating_point(&self.conditions());
-        let start = self.zone_mass;
-        let mass_after = |dt: f64| -> [f64; ZONES] {
-            std::array::from_fn(|z| {
-                kern_seaton_step(start[z], op.deposition_rate[z], op.removal_rate[z], dt)
-                    .min(exchanger.zone_capacity[z].max(start[z]))
-            })
+        let start = &self.zone_mass;
+        let mass_after = |dt: f64| -> Vec<f64> {
+            (0..start.len())
+                .map(|z| {
+                    kern_seaton_step(start[z], op.deposition_rate[z], op.removal_rate[z], dt)
+                        .min(exchanger.zone_capacity[z].max(start[z]))
+                })
+                .collect()
         };
         let middle = mass_after(0.5 * h);
         let end = mass_after(h);
-        let heat_at = |m: &[f64; ZONES]| exchanger.heat(&op, m).balance.heat_rate;
-        let energy = h / 6.0 * (heat_at(&start) + 4.0 * heat_at(&middle) + heat_at(&end));
+        let heat_at = |m: &[f64]| exchanger.heat(&op, m).balance.heat_rate;
+        let energy = h / 6.0 * (heat_at(start) + 4.0 * heat_at(&middle) + heat_at(&end));
         let final_state = exchanger.heat(&op, &end);
 
         self.zone_mass = end;
@@ -353,12 +398,18 @@ impl Model {
 
     /// The first zone that has just reached its blocked capacity, reported once.
     fn newly_blocked_zone(&mut self) -> Option<ModelWarning> {
-        let capacity = self.plan.as_ref()?.zone_capacity;
-        let zone =
-            (0..ZONES).find(|&z| !self.blocked_reported[z] && self.zone_mass[z] >= capacity[z])?;
+        let capacity = &self.plan.as_ref()?.zone_capacity;
+        let zone = (0..capacity.len())
+            .find(|&z| !self.blocked_reported[z] && self.zone_mass[z] >= capacity[z])?;
         self.blocked_reported[zone] = true;
+        let name = ZONE_NAMES[zone % ZONES];
+        let zone = if capacity.len() > ZONES {
+            format!("{name}, row {}", zone / ZONES + 1)
+        } else {
+            name.to_string()
+        };
         Some(ModelWarning::PassageBlocked {
-            zone: ZONE_NAMES[zone].to_string(),
+            zone,
             time: self.time,
         })
     }
@@ -382,9 +433,15 @@ impl Model {
             return;
         };
         let o = &mut self.outputs;
-        o.deposited_mass_center = self.zone_mass[CENTER];
-        o.deposited_mass_edge = self.zone_mass[EDGE];
-        o.deposited_mass = self.zone_mass.iter().sum();
+        let zone_total = |zone: usize| self.zone_mass.iter().skip(zone).step_by(ZONES).sum::<f64>();
+        o.deposited_mass_center = zone_total(CENTER);
+        o.deposited_mass_edge = zone_total(EDGE);
+        o.deposited_mass = o.deposited_mass_center + o.deposited_mass_edge;
+        o.deposited_mass_front_row = if exchanger.resolution.resolve_rows {
+            self.zone_mass[..ZONES].iter().sum()
+        } else {
+            o.deposited_mass / exchanger.design.evaporator.rows as f64
+        };
         o.recovered_heat = state.balance.heat_rate;
         o.gas_outlet_temperature = state.balance.gas_outlet_temperature;
         o.cold_air_outlet_temperature = state.balance.cold_outlet_temperature;
@@ -393,16 +450,16 @@ impl Model {
         o.sticking_fraction = op.sticking_fraction;
         o.collision_efficiency = op.collision_efficiency;
         o.impact_velocity = op.impact_velocity;
-        o.critical_velocity = exchanger.criteria.critical_velocity;
-        o.critical_angle = exchanger.criteria.critical_angle;
+        o.critical_velocity = exchanger.mean_class.criteria.critical_velocity;
+        o.critical_angle = exchanger.mean_class.criteria.critical_angle;
         o.pressure_drop = state.pressure_drop;
-        o.deposition_rate = (0..ZONES)
+        o.deposition_rate = (0..self.zone_mass.len())
             .filter(|&z| self.zone_mass[z] < exchanger.zone_capacity[z])
             .map(|z| op.deposition_rate[z])
             .sum();
-        o.deposit_thickness = state.thickness[CENTER];
+        o.deposit_thickness = state.center_thickness;
         let half_gap = 0.5 * exchanger.design.evaporator.fin_gap();
-        o.blocked_fraction = (state.thickness[CENTER] / half_gap).clamp(0.0, 1.0);
+        o.blocked_fraction = (state.center_thickness / half_gap).clamp(0.0, 1.0);
     }
 
     /// Checks a restored (deserialized) model: its derived exchanger must be the one its own
@@ -424,10 +481,16 @@ impl Model {
             )));
         }
         if let Some(plan) = &self.plan {
-            let rebuilt = LumpedExchanger::new(self.design()?).map_err(ModelError::InvalidState)?;
+            let rebuilt = self.build_exchanger().map_err(ModelError::InvalidState)?;
             if &rebuilt != plan {
                 return Err(ModelError::InvalidState(
                     "derived exchanger does not match the parameters".into(),
+                ));
+            }
+            let zones = plan.stored_zones();
+            if self.zone_mass.len() != zones || self.blocked_reported.len() != zones {
+                return Err(ModelError::InvalidState(
+                    "deposit zones do not match the fidelity level".into(),
                 ));
             }
         }

@@ -182,6 +182,27 @@ macro_rules! integer {
     };
 }
 
+/// A Boolean parameter row (a scene switch).
+macro_rules! switch {
+    ($vr:expr, $name:literal, $($field:ident).+, start $start:expr, $desc:literal) => {
+        Variable {
+            name: $name,
+            value_reference: $vr,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            unit: None,
+            start: Some(if $start { 1.0 } else { 0.0 }),
+            min: None,
+            max: None,
+            description: $desc,
+            access: Access::Boolean {
+                get: |m| m.$($field).+,
+                set: Some(|m, v| m.$($field).+ = v),
+            },
+        }
+    };
+}
+
 /// A Real output row (no setter, no start), with the bounds it is guaranteed to stay within.
 macro_rules! output {
     ($vr:expr, $name:literal, $($field:ident).+, $unit:expr, min $min:expr, max $max:expr, $desc:literal) => {
@@ -259,15 +280,24 @@ pub static VARIABLES: &[Variable] = &[
         "Deposit thickness on the central windward zone (capped at half the fin gap)"),
     output!(117, "blocked_fraction", blocked_fraction, None, min Some(0.0), max Some(1.0),
         "Fraction of the fin gap closed by the deposit in the central windward zone (1 = blocked)"),
+    output!(118, "deposited_mass_front_row", deposited_mass_front_row, Some("kg"), min Some(0.0), max None,
+        "Deposit on the front (first) tube row; rows alike at fidelity 0"),
     // ---- integer parameters -------------------------------------------------------------------
     integer!(200, "fidelity", params.fidelity, start 0, min 0, max 2,
-        "Fidelity level (MODEL.md 9): 0 lumped"),
+        "Fidelity level (MODEL.md 9): 0 lumped, 1 zonal, 2 resolved"),
     integer!(201, "fin_type", params.fin_type, start 1, min 1, max 2,
         "Fin type: 1 rectangular plate fin, 2 H fin (slot through the centre)"),
     integer!(202, "tube_rows", params.tube_rows, start 4, min 1, max 20,
         "Number of heat-pipe rows in the gas direction"),
     integer!(203, "tubes_per_row", params.tubes_per_row, start 8, min 1, max 200,
         "Number of heat pipes per row"),
+    integer!(204, "size_bins", params.size_bins, start 8, min 1, max 64,
+        "Size classes of the fiber distribution (fidelity >= 1)"),
+    integer!(205, "angular_zones", params.angular_zones, start 4, min 1, max 64,
+        "Angular quadrature bands of the impact map on each pipe front (fidelity >= 1)"),
+    // ---- scene switches ------------------------------------------------------------------------
+    switch!(400, "deposit_removal", params.deposit_removal, start true,
+        "Scene switch: Kern-Seaton removal of the deposit by wall shear (off: deposits only grow)"),
     // ---- real parameters: particle and wall (paper Table 1) ----------------------------------
     real!(300, "particle_density", Parameter, Fixed, params.particle_density, Some("kg/m3"),
         start 500.0, min 100.0, max 1500.0, "Fiber density (paper Table 1)"),

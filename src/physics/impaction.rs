@@ -1,7 +1,6 @@
 //! Where and how fast fibers hit a tube: Stokes number, Israel–Rosner collision efficiency, the
 //! stagnation-line impact speed and the turbulence-smoothed sticking fraction (MODEL.md §5).
 
-use super::contact::Criteria;
 use std::sync::OnceLock;
 
 /// Critical Stokes number of potential flow onto a cylinder: below it no particle touches.
@@ -160,54 +159,6 @@ pub fn normal_cdf(z: f64) -> f64 {
     0.5 * erfc(-z / std::f64::consts::SQRT_2)
 }
 
-/// Gauss–Legendre nodes and weights on [0, 1], four points.
-const GAUSS4: [(f64, f64); 4] = [
-    (0.069_431_844_202_973_71, 0.173_927_422_568_726_93),
-    (0.330_009_478_207_571_87, 0.326_072_577_431_273_07),
-    (0.669_990_521_792_428_1, 0.326_072_577_431_273_07),
-    (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
-];
-
-/// Fraction of the particles of one class that hit a collector and stay (MODEL.md §5).
-///
-/// Ballistic map: a particle released at offset s = y/R ∈ [0, η] hits at φ = arcsin s with impact
-/// angle θ = φ and normal speed V cos φ. It stays when θ < θ_cri and V cos φ < V_cri (paper §2.3).
-/// The impact speed is spread by turbulence, V ~ N(`mean_impact_speed`, `speed_spread`) (m/s), and
-/// the sticking probability is P(V cos φ < V_cri), so S is smooth in every input; with
-/// `speed_spread` = 0 it is the step
-/// S = max(0, min(η, sin θ_cri) − √(1 − min(1, V_cri/V_imp)²)) / η.
-pub fn sticking_fraction(
-    efficiency: f64,
-    criteria: &Criteria,
-    mean_impact_speed: f64,
-    speed_spread: f64,
-) -> f64 {
-    if efficiency <= 0.0 {
-        return 0.0;
-    }
-    let s_max = efficiency.min(criteria.critical_angle.sin());
-    let v_cri = criteria.critical_velocity;
-    let fraction = if speed_spread <= 0.0 {
-        let ratio = if mean_impact_speed > 0.0 {
-            (v_cri / mean_impact_speed).min(1.0)
-        } else {
-            1.0
-        };
-        (s_max - (1.0 - ratio * ratio).sqrt()).max(0.0)
-    } else {
-        s_max
-            * GAUSS4
-                .iter()
-                .map(|&(node, weight)| {
-                    let s = node * s_max;
-                    let cos_phi = (1.0 - s * s).sqrt();
-                    weight * normal_cdf((v_cri / cos_phi - mean_impact_speed) / speed_spread)
-                })
-                .sum::<f64>()
-    };
-    (fraction / efficiency).clamp(0.0, 1.0)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -265,41 +216,5 @@ mod tests {
         assert_relative_eq!(normal_cdf(0.0), 0.5, epsilon = 1e-7);
         assert_relative_eq!(normal_cdf(1.0), 0.841_344_746, epsilon = 1e-7);
         assert_relative_eq!(normal_cdf(-2.0), 0.022_750_132, epsilon = 1e-7);
-    }
-
-    #[test]
-    fn sticking_fraction_without_turbulence_is_the_ballistic_step() {
-        let k = Criteria {
-            critical_velocity: 1.5,
-            critical_angle: 3.29f64.to_radians(),
-        };
-        let eta = 0.8;
-        // All arrivals slower than V_cri: everything within θ_cri stays.
-        assert_relative_eq!(
-            sticking_fraction(eta, &k, 1.0, 0.0),
-            k.critical_angle.sin() / eta,
-            max_relative = 1e-12
-        );
-        // Arrivals much faster: nothing stays.
-        assert_eq!(sticking_fraction(eta, &k, 3.0, 0.0), 0.0);
-    }
-
-    #[test]
-    fn turbulence_smooths_the_step_and_converges_to_it() {
-        let k = Criteria {
-            critical_velocity: 1.5,
-            critical_angle: 3.29f64.to_radians(),
-        };
-        let sharp_low = sticking_fraction(0.8, &k, 1.4, 0.0);
-        let smooth_low = sticking_fraction(0.8, &k, 1.4, 1e-4);
-        assert_relative_eq!(sharp_low, smooth_low, max_relative = 1e-6);
-        let curve: Vec<f64> = (0..60)
-            .map(|i| sticking_fraction(0.8, &k, 0.5 + 0.05 * i as f64, 0.3))
-            .collect();
-        assert!(curve.windows(2).all(|w| w[1] <= w[0]));
-        assert!(
-            curve.windows(2).all(|w| (w[0] - w[1]) < 0.01),
-            "smooth in the impact speed"
-        );
     }
 }

@@ -3,7 +3,8 @@
 pub mod contact;
 pub mod deposit;
 pub mod exchanger;
+pub mod fouling;
 pub mod gas;
 pub mod impaction;
-pub mod lumped;
 pub mod particle;
+pub mod rows;

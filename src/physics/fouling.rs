@@ -1,0 +1,648 @@
+//! The fouling heat-pipe exchanger at every fidelity level (MODEL.md §5–§9).
+//!
+//! One composition of the pure physics, configured by a [`Resolution`] and [`Switches`]:
+//! - level 0 (lumped): one mass-mean fiber, the ballistic impact map integrated by a 4-point Gauss
+//!   rule, rows alike (one stored row, mean deposit), closed-form counterflow ε_n;
+//! - level 1 (zonal): `size_bins` size classes, `angular_zones` quadrature bands of the impact map,
+//!   per-row deposits with the dust depleted row by row, rows coupled as a linear system;
+//! - level 2 (resolved): as level 1, with the impact map (collision efficiency, impact angle and
+//!   normal speed) from particle trajectories in the potential flow, tabulated over the Stokes number
+//!   at initialization.
+//!
+//! Zone closures (MODEL.md §6, documented in the README):
+//! - Central windward zone: fibers hit the windward stagnation line of each pipe inside every fin
+//!   gap. Collision efficiency from the pipe's Stokes number; impact speed from the stagnation-line
+//!   deceleration over the pipe radius. The deposit sits on the fin band ahead of the pipe (width D,
+//!   depth (W − D)/2, both faces) and the windward half of the bare pipe. H fin: the slot (width b)
+//!   removes the fin band, so only the windward pipe strip collects, and the slot's through-flow
+//!   turns the gas over the slot half-width b/2 instead of the pipe radius, so the impact speed uses
+//!   the Stokes number on b.
+//! - Rest of the fin: fibers hit the leading edges of the fins (thickness t, width W, or W − b for
+//!   H fins), treated as a cylinder of diameter t; with gravity settling on, fibers also settle onto
+//!   the upward fin faces. The deposit spreads over the remaining gas-side area.
+//! - Dust caught by a row is missing from the next (rows in series), so the deposit never exceeds
+//!   the dust that entered.
+
+use super::contact::{ContactProperties, Criteria};
+use super::deposit::{
+    deposit_thickness, fouled_film_coefficient, fouling_resistance, wall_shear_stress,
+};
+use super::exchanger::{
+    counterflow_effectiveness, film_coefficient, fin_efficiency, heat_balance, pressure_drop,
+    row_effectiveness, side_effectiveness, surface_efficiency, BankGeometry, FinType, HeatBalance,
+};
+use super::gas::GasProperties;
+use super::impaction::{
+    collision_efficiency, drag_correction, impact_speed_ratio, normal_cdf, particle_reynolds,
+    stokes_number,
+};
+use super::particle::{Particle, SizeDistribution};
+use super::rows::solve_counterflow_rows;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Zone index of the central windward zone within a row.
+pub const CENTER: usize = 0;
+/// Zone index of the rest of the fin within a row.
+pub const EDGE: usize = 1;
+/// Zones per row.
+pub const ZONES: usize = 2;
+
+/// Everything fixed about the exchanger and the dust, in SI units.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ExchangerDesign {
+    pub contact: ContactProperties,
+    /// Fiber density, kg/m³.
+    pub particle_density: f64,
+    pub aspect_ratio: f64,
+    pub sizes: SizeDistribution,
+    /// Turbulence intensity Ti: impact speeds spread with σ = Ti U.
+    pub turbulence_intensity: f64,
+    pub evaporator: BankGeometry,
+    pub condenser: BankGeometry,
+    /// W/(m·K)
+    pub fin_conductivity: f64,
+    /// Thermal resistance of one heat pipe, K/W.
+    pub heat_pipe_resistance: f64,
+    /// Absolute pressure of both streams, Pa.
+    pub pressure: f64,
+    /// kg/m³
+    pub deposit_density: f64,
+    /// W/(m·K)
+    pub deposit_conductivity: f64,
+    /// Kern–Seaton B, 1/(Pa·s).
+    pub removal_coefficient: f64,
+    /// H-fin film coefficient relative to the plate fin's at the same Re.
+    pub slot_heat_transfer_factor: f64,
+}
+
+/// How finely the exchanger is resolved (MODEL.md §9).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Resolution {
+    /// Size classes of the distribution; `None` = the mass-mean fiber only (level 0).
+    pub size_bins: Option<usize>,
+    /// Quadrature bands of the impact map over the sticking window; `None` = 4-point Gauss (level 0).
+    pub angular_zones: Option<usize>,
+    /// Per-row deposits and the row system; `false` = rows alike with the closed-form ε_n.
+    pub resolve_rows: bool,
+}
+
+/// Scene switches ("model only what a scene requires"); each off costs nothing.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Switches {
+    /// Kern–Seaton removal B τ_w m (MODEL.md §7).
+    pub deposit_removal: bool,
+}
+
+/// The operating conditions over a step (the FMU's inputs), SI units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Conditions {
+    /// m/s
+    pub gas_velocity: f64,
+    /// K
+    pub gas_temperature: f64,
+    /// m/s
+    pub cold_velocity: f64,
+    /// K
+    pub cold_temperature: f64,
+    /// kg/m³
+    pub dust_concentration: f64,
+}
+
+/// What the deposit does not change over a step: deposition and removal rates per stored zone,
+/// the clean film coefficients and the capacity rates.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OperatingPoint {
+    /// Deposition rate per stored zone (row-major, [`ZONES`] per stored row), kg/s. With rows
+    /// alike the single stored row carries the whole exchanger.
+    pub deposition_rate: Vec<f64>,
+    /// Kern–Seaton removal rate B τ_w per stored zone, 1/s.
+    pub removal_rate: Vec<f64>,
+    /// Sticking fraction on the central windward zone of the front row, mass-weighted.
+    pub sticking_fraction: f64,
+    /// Collision efficiency on a pipe, mass-weighted over the size classes.
+    pub collision_efficiency: f64,
+    /// Mean impact speed on the central windward zone, mass-weighted, m/s.
+    pub impact_velocity: f64,
+    gas: GasProperties,
+    gas_velocity: f64,
+    gas_temperature: f64,
+    cold_temperature: f64,
+    gas_film_coefficient: f64,
+    condenser_effectiveness: f64,
+    hot_capacity: f64,
+    cold_capacity: f64,
+}
+
+/// Heat balance and deposit diagnostics at one deposit state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HeatState {
+    pub balance: HeatBalance,
+    /// Area-mean fouling resistance, m²·K/W.
+    pub fouling_resistance: f64,
+    /// Largest central-zone deposit thickness over the rows (capped at half the fin gap), m.
+    pub center_thickness: f64,
+    /// Gas-side pressure drop, Pa.
+    pub pressure_drop: f64,
+}
+
+/// One size class: its fiber, criteria and mass fraction.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SizeClass {
+    pub particle: Particle,
+    pub criteria: Criteria,
+    pub mass_fraction: f64,
+}
+
+/// The exchanger at one resolution: design plus what follows from it alone.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FoulingExchanger {
+    pub design: ExchangerDesign,
+    pub resolution: Resolution,
+    pub switches: Switches,
+    /// The mass-mean fiber (criteria outputs refer to it).
+    pub mean_class: SizeClass,
+    /// The size classes integrated (the mean class alone at level 0).
+    pub classes: Vec<SizeClass>,
+    /// Receiving area per zone of one row, m².
+    pub zone_area: [f64; ZONES],
+    /// Deposit mass per zone of one stored row at which its fin gap is closed, kg.
+    pub zone_capacity: Vec<f64>,
+}
+
+impl FoulingExchanger {
+    /// Checks the design's geometry and derives size classes, criteria and zone areas.
+    pub fn new(
+        design: ExchangerDesign,
+        resolution: Resolution,
+        switches: Switches,
+    ) -> Result<Self, String> {
+        check_geometry(&design)?;
+        if design.sizes.size_min > design.sizes.size_max {
+            return Err(format!(
+                "particle_size_min = {} m exceeds particle_size_max = {} m",
+                design.sizes.size_min, design.sizes.size_max
+            ));
+        }
+        let class = |size: f64, mass_fraction: f64| {
+            let particle = Particle {
+                size,
+                aspect_ratio: design.aspect_ratio,
+                density: design.particle_density,
+            };
+            SizeClass {
+                particle,
+                criteria: design.contact.criteria(&particle),
+                mass_fraction,
+            }
+        };
+        let mean_class = class(design.sizes.mass_mean_size(), 1.0);
+        let classes = match resolution.size_bins {
+            None => vec![mean_class.clone()],
+            Some(bins) => design
+                .sizes
+                .classes(bins)
+                .into_iter()
+                .map(|(d, w)| class(d, w))
+                .collect(),
+        };
+        let geo = &design.evaporator;
+        let rows = geo.rows as f64;
+        let whole = zone_areas(geo);
+        let zone_area = whole.map(|a| a / rows);
+        let half_gap = 0.5 * geo.fin_gap();
+        let stored_rows = if resolution.resolve_rows { geo.rows } else { 1 };
+        let area_per_stored_row = if resolution.resolve_rows {
+            zone_area
+        } else {
+            whole
+        };
+        let zone_capacity = (0..stored_rows)
+            .flat_map(|_| area_per_stored_row.map(|a| design.deposit_density * a * half_gap))
+            .collect();
+        Ok(FoulingExchanger {
+            design,
+            resolution,
+            switches,
+            mean_class,
+            classes,
+            zone_area,
+            zone_capacity,
+        })
+    }
+
+    /// Number of stored zones (rows alike: one row).
+    pub fn stored_zones(&self) -> usize {
+        self.zone_capacity.len()
+    }
+
+    /// Deposition and removal rates and the deposit-independent part of the heat balance.
+    pub fn operating_point(&self, c: &Conditions) -> OperatingPoint {
+        let d = &self.design;
+        let geo = &d.evaporator;
+        let gas = GasProperties::of_air(c.gas_temperature, d.pressure);
+        let cold = GasProperties::of_air(c.cold_temperature, d.pressure);
+        let u = c.gas_velocity;
+        let rows = geo.rows;
+
+        let frontal = geo.fin_side * geo.fin_pitch;
+        let center_share = geo.tube_diameter * geo.fin_gap() / frontal;
+        let edge_width = match geo.fin_type {
+            FinType::Rectangular => geo.fin_side,
+            FinType::H => geo.fin_side - geo.slot_width,
+        };
+        let edge_share = geo.fin_thickness * edge_width / frontal;
+        let dust_flow = c.dust_concentration * u * geo.face_area();
+
+        // Per stored row and zone, dust caught (kg/s); per class the dust is depleted row by row.
+        let stored_rows = if self.resolution.resolve_rows {
+            rows
+        } else {
+            1
+        };
+        let mut deposition_rate = vec![0.0; stored_rows * ZONES];
+        let (mut sticking, mut efficiency, mut impact_velocity) = (0.0, 0.0, 0.0);
+        for class in &self.classes {
+            let impacts = ImpactModel::new(self, class, &gas, u);
+            let center = impacts.center(self, class);
+            let edge = impacts.edge(self, class);
+            sticking += class.mass_fraction * center.sticking;
+            efficiency += class.mass_fraction * center.efficiency;
+            impact_velocity += class.mass_fraction * center.impact_speed;
+            let caught = [
+                center.efficiency * center.sticking * center_share,
+                edge.efficiency * edge.sticking * edge_share,
+            ];
+            let per_row = (caught[CENTER] + caught[EDGE]).min(1.0);
+            let class_flow = dust_flow * class.mass_fraction;
+            if self.resolution.resolve_rows {
+                let mut passing = class_flow;
+                for row in 0..rows {
+                    for z in 0..ZONES {
+                        deposition_rate[row * ZONES + z] += passing * caught[z];
+                    }
+                    passing *= 1.0 - per_row;
+                }
+            } else {
+                let rows_in_series = rows_in_series(per_row, rows);
+                for z in 0..ZONES {
+                    deposition_rate[z] += class_flow * caught[z] * rows_in_series;
+                }
+            }
+        }
+
+        let removal = if self.switches.deposit_removal {
+            let max_velocity = u / geo.free_area_ratio(0.0);
+            d.removal_coefficient
+                * wall_shear_stress(gas.density, max_velocity, gas.viscosity, geo.fin_side)
+        } else {
+            0.0
+        };
+        let gas_film_coefficient = side_film_coefficient(d, geo, &gas, u);
+        let cold_geo = &d.condenser;
+        let cold_film = side_film_coefficient(d, cold_geo, &cold, c.cold_velocity);
+        let hot_capacity = gas.density * u * geo.face_area() * gas.heat_capacity;
+        let cold_capacity =
+            cold.density * c.cold_velocity * cold_geo.face_area() * cold.heat_capacity;
+        OperatingPoint {
+            removal_rate: vec![removal; deposition_rate.len()],
+            deposition_rate,
+            sticking_fraction: sticking,
+            collision_efficiency: efficiency,
+            impact_velocity,
+            gas,
+            gas_velocity: u,
+            gas_temperature: c.gas_temperature,
+            cold_temperature: c.cold_temperature,
+            gas_film_coefficient,
+            condenser_effectiveness: side_row_effectiveness(d, cold_geo, cold_film, cold_capacity),
+            hot_capacity,
+            cold_capacity,
+        }
+    }
+
+    /// Heat balance, fouling resistance, thickness and pressure drop with `zone_mass` (kg per
+    /// stored zone) on the gas side (MODEL.md §7–8).
+    pub fn heat(&self, op: &OperatingPoint, zone_mass: &[f64]) -> HeatState {
+        let d = &self.design;
+        let geo = &d.evaporator;
+        let rows = geo.rows;
+        let half_gap = 0.5 * geo.fin_gap();
+        let row_area: f64 = self.zone_area.iter().sum();
+        // Masses per row: stored per row, or the exchanger total spread evenly when rows are alike.
+        let per_row_share = if self.resolution.resolve_rows {
+            1.0
+        } else {
+            1.0 / rows as f64
+        };
+        let row_fouling = |row_mass: &[f64]| -> (f64, f64, f64) {
+            let mut resistance_sum = 0.0;
+            let mut film_sum = 0.0;
+            let mut center_thickness = 0.0;
+            for z in 0..ZONES {
+                let mass = row_mass[z] * per_row_share;
+                let t = deposit_thickness(mass, d.deposit_density, self.zone_area[z])
+                    .clamp(0.0, half_gap);
+                let r = fouling_resistance(t, d.deposit_conductivity);
+                resistance_sum += self.zone_area[z] * r;
+                film_sum += self.zone_area[z] * fouled_film_coefficient(op.gas_film_coefficient, r);
+                if z == CENTER {
+                    center_thickness = t;
+                }
+            }
+            (
+                resistance_sum / row_area,
+                film_sum / row_area,
+                center_thickness,
+            )
+        };
+        let row_resistance = d.heat_pipe_resistance / geo.tubes_per_row as f64;
+        let row_e0 = |fouled_film: f64| {
+            let evaporator = side_row_effectiveness(d, geo, fouled_film, op.hot_capacity);
+            row_effectiveness(
+                evaporator,
+                op.condenser_effectiveness,
+                op.hot_capacity,
+                op.cold_capacity,
+                row_resistance,
+            )
+        };
+        let c_min = op.hot_capacity.min(op.cold_capacity);
+        let c_max = op.hot_capacity.max(op.cold_capacity);
+        let (effectiveness, mean_resistance, center_thickness) = if self.resolution.resolve_rows {
+            let mut e0 = [0.0; MAX_ROWS];
+            let (mut resistance, mut thickness) = (0.0, 0.0f64);
+            for (row, row_mass) in zone_mass.chunks_exact(ZONES).enumerate() {
+                let (r, film, t) = row_fouling(row_mass);
+                e0[row] = row_e0(film);
+                resistance += r / rows as f64;
+                thickness = thickness.max(t);
+            }
+            (
+                solve_counterflow_rows(&e0[..rows], op.hot_capacity, op.cold_capacity),
+                resistance,
+                thickness,
+            )
+        } else {
+            let (r, film, t) = row_fouling(zone_mass);
+            let ratio = if c_max > 0.0 { c_min / c_max } else { 0.0 };
+            (counterflow_effectiveness(row_e0(film), rows, ratio), r, t)
+        };
+        let balance = heat_balance(
+            effectiveness,
+            op.hot_capacity,
+            op.cold_capacity,
+            op.gas_temperature,
+            op.cold_temperature,
+        );
+        let mean_thickness = deposit_thickness(
+            zone_mass.iter().sum(),
+            d.deposit_density,
+            row_area * rows as f64,
+        );
+        let max_velocity = op.gas_velocity / geo.free_area_ratio(mean_thickness);
+        HeatState {
+            balance,
+            fouling_resistance: mean_resistance,
+            center_thickness,
+            pressure_drop: pressure_drop(geo, max_velocity, op.gas.density, op.gas.viscosity),
+        }
+    }
+}
+
+/// Largest number of rows the row system handles (the variable table's maximum of `tube_rows`).
+pub const MAX_ROWS: usize = 20;
+
+/// Σ_{r<n} (1 − f)^r = (1 − (1 − f)^n)/f: the dust-weighted number of rows when each row catches the
+/// fraction `per_row` of what reaches it, evaluated without cancellation.
+fn rows_in_series(per_row: f64, rows: usize) -> f64 {
+    if per_row > 1e-12 {
+        -(rows as f64 * (-per_row).ln_1p()).exp_m1() / per_row
+    } else {
+        rows as f64
+    }
+}
+
+/// Clean film coefficient of one side at face velocity `velocity` (m/s), W/(m²·K) (MODEL.md §8).
+fn side_film_coefficient(
+    d: &ExchangerDesign,
+    geo: &BankGeometry,
+    gas: &GasProperties,
+    velocity: f64,
+) -> f64 {
+    let max_velocity = velocity / geo.free_area_ratio(0.0);
+    film_coefficient(
+        geo,
+        max_velocity,
+        gas.density,
+        gas.viscosity,
+        gas.conductivity,
+        gas.prandtl(),
+        d.slot_heat_transfer_factor,
+    )
+}
+
+/// Effectiveness of one row on one stream, ε = 1 − exp(−η_o h A / C) with the fin efficiency taken
+/// at the (possibly fouled) film coefficient `film` (W/(m²·K)), `capacity` in W/K (MODEL.md §8).
+/// Zero when the stream does not flow.
+fn side_row_effectiveness(
+    d: &ExchangerDesign,
+    geo: &BankGeometry,
+    film: f64,
+    capacity: f64,
+) -> f64 {
+    if capacity <= 0.0 || film <= 0.0 {
+        return 0.0;
+    }
+    let total_area = geo.total_area();
+    let eta_o = surface_efficiency(
+        geo.fin_area() / total_area,
+        fin_efficiency(geo, film, d.fin_conductivity),
+    );
+    let row_area = total_area / geo.rows as f64;
+    side_effectiveness(eta_o * film * row_area / capacity)
+}
+
+/// Receiving area per zone of the whole evaporator, m² (see the module's zone closures).
+fn zone_areas(geo: &BankGeometry) -> [f64; ZONES] {
+    let d = geo.tube_diameter;
+    let spots = geo.pipes() * geo.fins_per_pipe();
+    let pipe_front = PI * d / 2.0 * geo.fin_gap();
+    let fin_band = match geo.fin_type {
+        FinType::Rectangular => d * (geo.fin_side - d),
+        FinType::H => 0.0,
+    };
+    let center = spots * (pipe_front + fin_band);
+    [center, (geo.total_area() - center).max(1e-9)]
+}
+
+/// Geometric consistency of the design (each value is within its own bounds already).
+fn check_geometry(d: &ExchangerDesign) -> Result<(), String> {
+    if d.evaporator.rows > MAX_ROWS {
+        return Err(format!(
+            "tube_rows = {} exceeds {MAX_ROWS}",
+            d.evaporator.rows
+        ));
+    }
+    for geo in [&d.evaporator, &d.condenser] {
+        if geo.fin_thickness >= geo.fin_pitch {
+            return Err(format!(
+                "fin_thickness = {} m must be below fin_pitch = {} m (no gap between fins)",
+                geo.fin_thickness, geo.fin_pitch
+            ));
+        }
+        if geo.tube_diameter >= geo.fin_side {
+            return Err(format!(
+                "tube_outer_diameter = {} m must be below fin_side = {} m (pipes would touch)",
+                geo.tube_diameter, geo.fin_side
+            ));
+        }
+        if geo.fin_type == FinType::H && geo.slot_width >= geo.tube_diameter {
+            return Err(format!(
+                "slot_width = {} m must be below tube_outer_diameter = {} m (the H fin would fall apart)",
+                geo.slot_width, geo.tube_diameter
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Collision efficiency, impact speed and sticking fraction of one collector.
+struct Impact {
+    efficiency: f64,
+    impact_speed: f64,
+    sticking: f64,
+}
+
+/// One size class's impact on the collectors at one gas state.
+struct ImpactModel {
+    /// Effective Stokes number times the collector diameter, Stk_eff·D, m.
+    stokes_length: f64,
+    velocity: f64,
+    spread: f64,
+}
+
+impl ImpactModel {
+    fn new(ex: &FoulingExchanger, class: &SizeClass, gas: &GasProperties, velocity: f64) -> Self {
+        let dv = class.particle.equivalent_diameter();
+        let re = particle_reynolds(gas.density, velocity, dv, gas.viscosity);
+        let stokes_length = drag_correction(re)
+            * stokes_number(class.particle.density, dv, velocity, gas.viscosity, 1.0);
+        ImpactModel {
+            stokes_length,
+            velocity,
+            spread: ex.design.turbulence_intensity * velocity,
+        }
+    }
+
+    fn on(
+        &self,
+        ex: &FoulingExchanger,
+        class: &SizeClass,
+        capture_diameter: f64,
+        deceleration_diameter: f64,
+    ) -> Impact {
+        let efficiency = collision_efficiency(self.stokes_length / capture_diameter);
+        let impact_speed =
+            self.velocity * impact_speed_ratio(self.stokes_length / deceleration_diameter);
+        let sticking = ballistic_sticking(
+            efficiency,
+            &class.criteria,
+            impact_speed,
+            self.spread,
+            ex.resolution.angular_zones,
+        );
+        Impact {
+            efficiency,
+            impact_speed,
+            sticking,
+        }
+    }
+
+    fn center(&self, ex: &FoulingExchanger, class: &SizeClass) -> Impact {
+        let geo = &ex.design.evaporator;
+        let deceleration = match geo.fin_type {
+            FinType::Rectangular => geo.tube_diameter,
+            FinType::H => geo.slot_width,
+        };
+        self.on(ex, class, geo.tube_diameter, deceleration)
+    }
+
+    fn edge(&self, ex: &FoulingExchanger, class: &SizeClass) -> Impact {
+        let t = ex.design.evaporator.fin_thickness;
+        self.on(ex, class, t, t)
+    }
+}
+
+/// Gauss–Legendre nodes and weights on [0, 1], four points (level 0).
+const GAUSS4: [(f64, f64); 4] = [
+    (0.069_431_844_202_973_71, 0.173_927_422_568_726_93),
+    (0.330_009_478_207_571_87, 0.326_072_577_431_273_07),
+    (0.669_990_521_792_428_1, 0.326_072_577_431_273_07),
+    (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
+];
+
+/// Gauss–Legendre nodes and weights on [0, 1], two points (one angular band, level ≥ 1).
+const GAUSS2: [(f64, f64); 2] = [
+    (0.211_324_865_405_187_1, 0.5),
+    (0.788_675_134_594_812_9, 0.5),
+];
+
+/// Sticking fraction of one class on one collector under the ballistic map (MODEL.md §5).
+///
+/// A particle released at offset s = y/R ∈ [0, η] hits at φ = arcsin s with impact angle θ = φ and
+/// normal speed V cos φ; it stays when θ < θ_cri and V cos φ < V_cri (paper §2.3). Turbulence spreads
+/// V ~ N(`mean_impact_speed`, `speed_spread`) (m/s), so the sticking probability is
+/// P(V cos φ < V_cri) and S = (1/η) ∫₀^{min(η, sin θ_cri)} P ds. The window is integrated with a
+/// 4-point Gauss rule (`bands` = None, level 0) or split into `bands` equal angular bands with a
+/// 2-point rule each (level ≥ 1). With `speed_spread` = 0 it is the step of MODEL.md §5.
+pub fn ballistic_sticking(
+    efficiency: f64,
+    criteria: &Criteria,
+    mean_impact_speed: f64,
+    speed_spread: f64,
+    bands: Option<usize>,
+) -> f64 {
+    if efficiency <= 0.0 {
+        return 0.0;
+    }
+    let s_max = efficiency.min(criteria.critical_angle.sin());
+    let v_cri = criteria.critical_velocity;
+    if speed_spread <= 0.0 {
+        let ratio = if mean_impact_speed > 0.0 {
+            (v_cri / mean_impact_speed).min(1.0)
+        } else {
+            1.0
+        };
+        return ((s_max - (1.0 - ratio * ratio).sqrt()).max(0.0) / efficiency).clamp(0.0, 1.0);
+    }
+    let probability = |s: f64| {
+        let cos_phi = (1.0 - s * s).sqrt();
+        normal_cdf((v_cri / cos_phi - mean_impact_speed) / speed_spread)
+    };
+    let integral = match bands {
+        None => {
+            s_max
+                * GAUSS4
+                    .iter()
+                    .map(|&(x, w)| w * probability(x * s_max))
+                    .sum::<f64>()
+        }
+        Some(n) => {
+            let phi_max = s_max.asin();
+            let n = n.max(1);
+            (0..n)
+                .map(|k| {
+                    let lo = (phi_max * k as f64 / n as f64).sin();
+                    let hi = (phi_max * (k + 1) as f64 / n as f64).sin();
+                    (hi - lo)
+                        * GAUSS2
+                            .iter()
+                            .map(|&(x, w)| w * probability(lo + x * (hi - lo)))
+                            .sum::<f64>()
+                })
+                .sum()
+        }
+    };
+    (integral / efficiency).clamp(0.0, 1.0)
+}
