@@ -24,6 +24,8 @@ pub struct Parameters {
     pub size_bins: i32,
     pub angular_zones: i32,
     pub deposit_removal: bool,
+    pub gravity_settling: bool,
+    pub extended_tangential: bool,
     pub particle_density: f64,
     pub particle_modulus: f64,
     pub particle_poisson_ratio: f64,
@@ -341,6 +343,8 @@ impl Model {
     pub fn switches(&self) -> Switches {
         Switches {
             deposit_removal: self.params.deposit_removal,
+            gravity_settling: self.params.gravity_settling,
+            extended_tangential: self.params.extended_tangential,
         }
     }
 

@@ -298,6 +298,10 @@ pub static VARIABLES: &[Variable] = &[
     // ---- scene switches ------------------------------------------------------------------------
     switch!(400, "deposit_removal", params.deposit_removal, start true,
         "Scene switch: Kern-Seaton removal of the deposit by wall shear (off: deposits only grow)"),
+    switch!(401, "gravity_settling", params.gravity_settling, start false,
+        "Scene switch: fibers settle onto the upward faces of horizontal fins (vertical heat pipes)"),
+    switch!(402, "extended_tangential", params.extended_tangential, start false,
+        "Scene switch: tangential criterion with drag and adhesion (paper eq. 9 in full)"),
     // ---- real parameters: particle and wall (paper Table 1) ----------------------------------
     real!(300, "particle_density", Parameter, Fixed, params.particle_density, Some("kg/m3"),
         start 500.0, min 100.0, max 1500.0, "Fiber density (paper Table 1)"),

@@ -148,6 +148,40 @@ impl ContactProperties {
         (particle.mass() * normal_speed * normal_speed / denom).powf(0.4)
     }
 
+    /// Adhesion pull-off force F_adh = 3π R* ω₁ (MODEL.md §2, paper §2.2), N.
+    pub fn adhesion_force(&self, particle: &Particle) -> f64 {
+        3.0 * PI * particle.contact_radius() * self.approach_adhesion_energy
+    }
+
+    /// Peak normal contact force F_in = K δ_max^{3/2} of an impact at `normal_speed` (m/s)
+    /// (MODEL.md §4), N.
+    pub fn impact_force(&self, particle: &Particle, normal_speed: f64) -> f64 {
+        let k = 4.0 / 3.0 * self.effective_modulus() * particle.contact_radius().sqrt();
+        k * self.maximum_compression(particle, normal_speed).powf(1.5)
+    }
+
+    /// Extended tangential criterion with drag and adhesion (MODEL.md §4, paper eq. 9 in full):
+    /// the particle slides off when K_t V_it Δt ≥ f*(F_in + F_adh) − F_d, so
+    /// tan θ_cri,ext = tan θ_cri · [f*(F_in + F_adh) − F_d] / (f* F_in), clamped at 0 (drag alone
+    /// moves it). `normal_speed` m/s, `drag_force` F_d in N; returns rad.
+    pub fn extended_critical_angle(
+        &self,
+        particle: &Particle,
+        normal_speed: f64,
+        drag_force: f64,
+    ) -> f64 {
+        let f = self.friction_coefficient;
+        let base = self.critical_angle().tan();
+        let impact = self.impact_force(particle, normal_speed);
+        if impact <= 0.0 || f <= 0.0 {
+            // No impact force: only adhesion against drag decides; a resting fiber stays when
+            // F_d < f* F_adh, which the angle cannot express, so keep the paper's angle.
+            return self.critical_angle();
+        }
+        let factor = (f * (impact + self.adhesion_force(particle)) - drag_force) / (f * impact);
+        (base * factor.max(0.0)).atan()
+    }
+
     /// Tangential criterion from its ingredients (paper eq. 9 without drag and adhesion,
     /// MODEL.md §4): the particle slides off when K_t V_it Δt ≥ f* F_in. Speeds in m/s.
     /// Used to check the closed form of [`ContactProperties::critical_angle`].
@@ -301,6 +335,31 @@ mod tests {
             assert!(!c.slides_off(&p, speed * below.cos(), speed * below.sin()));
             assert!(c.slides_off(&p, speed * above.cos(), speed * above.sin()));
         }
+    }
+
+    #[test]
+    fn extended_angle_reduces_to_the_paper_without_drag_and_adhesion() {
+        let c = ContactProperties {
+            approach_adhesion_energy: 0.0,
+            ..table1()
+        };
+        let p = fiber(150e-6, 2.0);
+        assert_relative_eq!(
+            c.extended_critical_angle(&p, 2.0, 0.0),
+            c.critical_angle(),
+            max_relative = 1e-12
+        );
+        let sticky = table1();
+        assert!(sticky.extended_critical_angle(&p, 2.0, 0.0) > sticky.critical_angle());
+        assert!(
+            sticky.extended_critical_angle(&p, 0.2, 0.0)
+                > sticky.extended_critical_angle(&p, 2.0, 0.0)
+        );
+        assert_eq!(
+            sticky.extended_critical_angle(&p, 2.0, 1.0),
+            0.0,
+            "huge drag: everything slides"
+        );
     }
 
     #[test]

@@ -34,7 +34,7 @@ use super::exchanger::{
 use super::gas::GasProperties;
 use super::impaction::{
     collision_efficiency, drag_correction, impact_speed_ratio, normal_cdf, particle_reynolds,
-    stokes_number,
+    schiller_naumann, settling_velocity, stokes_number,
 };
 use super::particle::{Particle, SizeDistribution};
 use super::rows::solve_counterflow_rows;
@@ -92,6 +92,10 @@ pub struct Resolution {
 pub struct Switches {
     /// Kern–Seaton removal B τ_w m (MODEL.md §7).
     pub deposit_removal: bool,
+    /// Gravity settling of fibers onto the upward faces of horizontal fins (MODEL.md §6).
+    pub gravity_settling: bool,
+    /// The tangential criterion with drag and adhesion (MODEL.md §4, extended form).
+    pub extended_tangential: bool,
 }
 
 /// The operating conditions over a step (the FMU's inputs), SI units.
@@ -269,9 +273,14 @@ impl FoulingExchanger {
             sticking += class.mass_fraction * center.sticking;
             efficiency += class.mass_fraction * center.efficiency;
             impact_velocity += class.mass_fraction * center.impact_speed;
+            let settled = if self.switches.gravity_settling {
+                settled_fraction(self, class, &gas, u)
+            } else {
+                0.0
+            };
             let caught = [
                 center.efficiency * center.sticking * center_share,
-                edge.efficiency * edge.sticking * edge_share,
+                edge.efficiency * edge.sticking * edge_share + settled,
             ];
             let per_row = (caught[CENTER] + caught[EDGE]).min(1.0);
             let class_flow = dust_flow * class.mass_fraction;
@@ -520,6 +529,7 @@ struct ImpactModel {
     stokes_length: f64,
     velocity: f64,
     spread: f64,
+    gas: GasProperties,
 }
 
 impl ImpactModel {
@@ -532,6 +542,7 @@ impl ImpactModel {
             stokes_length,
             velocity,
             spread: ex.design.turbulence_intensity * velocity,
+            gas: *gas,
         }
     }
 
@@ -545,9 +556,14 @@ impl ImpactModel {
         let efficiency = collision_efficiency(self.stokes_length / capture_diameter);
         let impact_speed =
             self.velocity * impact_speed_ratio(self.stokes_length / deceleration_diameter);
+        let criteria = if ex.switches.extended_tangential {
+            extended_criteria(ex, class, &self.gas, self.velocity, impact_speed)
+        } else {
+            class.criteria
+        };
         let sticking = ballistic_sticking(
             efficiency,
-            &class.criteria,
+            &criteria,
             impact_speed,
             self.spread,
             ex.resolution.angular_zones,
@@ -572,6 +588,65 @@ impl ImpactModel {
         let t = ex.design.evaporator.fin_thickness;
         self.on(ex, class, t, t)
     }
+}
+
+/// The class's criteria with the extended tangential criterion (MODEL.md §4) at the mean impact
+/// speed `impact_speed` (m/s). Drag at the wall: Stokes drag with the Schiller–Naumann factor in the
+/// potential-flow tangential gas speed 2U sin θ_cri at the edge of the sticking window
+/// (closure, README). `velocity` U in m/s.
+fn extended_criteria(
+    ex: &FoulingExchanger,
+    class: &SizeClass,
+    gas: &GasProperties,
+    velocity: f64,
+    impact_speed: f64,
+) -> Criteria {
+    let dv = class.particle.equivalent_diameter();
+    let tangential_gas_speed = 2.0 * velocity * class.criteria.critical_angle.sin();
+    let reynolds = particle_reynolds(gas.density, tangential_gas_speed, dv, gas.viscosity);
+    let drag = 3.0 * PI * gas.viscosity * dv * tangential_gas_speed * schiller_naumann(reynolds);
+    let contact: &ContactProperties = &ex.design.contact;
+    Criteria {
+        critical_velocity: class.criteria.critical_velocity,
+        critical_angle: contact.extended_critical_angle(&class.particle, impact_speed, drag),
+    }
+}
+
+/// Fraction of one class's passing dust that settles onto the upward fin faces of one row and stays
+/// (MODEL.md §6 gravity settling, closure in the README). Fibers settle at the terminal speed v_s
+/// while crossing the fin depth W at the gap speed V_max: the fraction min(1, v_s W / (V_max s))
+/// reaches the lower fin of a gap s wide. A resting fiber stays when the near-wall drag cannot
+/// move it, F_d < f* F_adh (paper eq. 9 with no impact force), with the gas speed at one particle
+/// radius from the wall from the mean wall shear, u = τ_w d_v / (2μ), F_d = 1.7 · 3π μ d_v u
+/// (wall-corrected Stokes drag); turbulence spreads u with σ = Ti u.
+fn settled_fraction(
+    ex: &FoulingExchanger,
+    class: &SizeClass,
+    gas: &GasProperties,
+    velocity: f64,
+) -> f64 {
+    let geo = &ex.design.evaporator;
+    if velocity <= 0.0 {
+        return 0.0;
+    }
+    let dv = class.particle.equivalent_diameter();
+    let v_s = settling_velocity(class.particle.density, dv, gas.density, gas.viscosity);
+    let max_velocity = velocity / geo.free_area_ratio(0.0);
+    let reaching = (v_s * geo.fin_side / (max_velocity * geo.fin_gap())).min(1.0);
+    let shear = wall_shear_stress(gas.density, max_velocity, gas.viscosity, geo.fin_side);
+    let near_wall_speed = shear * dv / (2.0 * gas.viscosity);
+    let contact = &ex.design.contact;
+    let holding_speed = contact.friction_coefficient * contact.adhesion_force(&class.particle)
+        / (1.7 * 3.0 * PI * gas.viscosity * dv);
+    let spread = ex.design.turbulence_intensity * near_wall_speed;
+    let staying = if spread > 0.0 {
+        normal_cdf((holding_speed - near_wall_speed) / spread)
+    } else if near_wall_speed < holding_speed {
+        1.0
+    } else {
+        0.0
+    };
+    reaching * staying
 }
 
 /// Gauss–Legendre nodes and weights on [0, 1], four points (level 0).

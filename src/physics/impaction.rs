@@ -133,6 +133,38 @@ pub fn impact_speed_ratio(effective_stokes: f64) -> f64 {
     table[i] + t * (table[i + 1] - table[i])
 }
 
+/// Schiller–Naumann drag factor f = 1 + 0.15 Re^0.687 relative to Stokes drag (MODEL.md §5
+/// "non-Stokes drag"), used where the local relative Reynolds number is known.
+pub fn schiller_naumann(reynolds: f64) -> f64 {
+    1.0 + 0.15 * reynolds.max(0.0).powf(0.687)
+}
+
+/// Terminal settling speed in still gas, v = g τ_p / f(Re_s), τ_p = ρ_p d_v²/(18 μ), solved by
+/// fixed-point iteration on the Schiller–Naumann factor (MODEL.md §6 "gravity settling").
+/// Densities kg/m³, `equivalent_diameter` m, `viscosity` Pa·s; returns m/s.
+pub fn settling_velocity(
+    particle_density: f64,
+    equivalent_diameter: f64,
+    gas_density: f64,
+    viscosity: f64,
+) -> f64 {
+    const GRAVITY: f64 = 9.806_65;
+    let stokes_speed =
+        GRAVITY * particle_density * equivalent_diameter.powi(2) / (18.0 * viscosity);
+    let mut speed = stokes_speed;
+    for _ in 0..60 {
+        let reynolds = gas_density * speed * equivalent_diameter / viscosity;
+        let next = stokes_speed / schiller_naumann(reynolds);
+        // Average successive iterates: the map is monotone decreasing, so this converges.
+        let next = 0.5 * (speed + next);
+        if (next - speed).abs() <= 1e-13 * stokes_speed {
+            return next;
+        }
+        speed = next;
+    }
+    speed
+}
+
 /// Complementary error function, Chebyshev fit with fractional error below 1.2e-7 everywhere
 /// (Numerical Recipes, `erfcc`).
 pub fn erfc(x: f64) -> f64 {
@@ -209,6 +241,25 @@ mod tests {
             .collect();
         assert!(values.windows(2).all(|w| w[1] >= w[0]));
         assert!(values.iter().all(|v| (0.0..=1.0).contains(v)));
+    }
+
+    #[test]
+    fn settling_velocity_is_stokes_for_fine_particles_and_balances_drag() {
+        let (rho_p, rho_g, mu) = (500.0, 1.0, 2.0e-5);
+        let fine = settling_velocity(rho_p, 10e-6, rho_g, mu);
+        assert_relative_eq!(
+            fine,
+            9.806_65 * rho_p * 1e-10 / (18.0 * mu),
+            max_relative = 1e-3
+        );
+        let d = 216e-6;
+        let v = settling_velocity(rho_p, d, rho_g, mu);
+        let re = rho_g * v * d / mu;
+        assert_relative_eq!(
+            v * schiller_naumann(re),
+            9.806_65 * rho_p * d * d / (18.0 * mu),
+            max_relative = 1e-9
+        );
     }
 
     #[test]
