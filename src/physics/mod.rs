@@ -6,5 +6,6 @@ pub mod exchanger;
 pub mod fouling;
 pub mod gas;
 pub mod impaction;
+pub mod moist_air;
 pub mod particle;
 pub mod rows;
