@@ -1,0 +1,189 @@
+//! Fidelity levels agree where they must, converge with resolution, and every scene switch changes
+//! what it should and nothing when off.
+
+use approx::assert_relative_eq;
+use fouling_heat_exchanger::Model;
+
+fn model_with(configure: impl FnOnce(&mut Model)) -> Model {
+    let mut model = Model::new();
+    configure(&mut model);
+    model.initialize(0.0).expect("parameters initialize");
+    model
+}
+
+fn run(model: &mut Model, duration: f64, step: f64) {
+    for _ in 0..(duration / step).round() as usize {
+        model.step(step).expect("step succeeds");
+    }
+}
+
+const FIVE_HOURS: f64 = 5.0 * 3600.0;
+
+#[test]
+fn clean_zonal_rows_agree_with_the_lumped_closed_form() {
+    for rows in [1, 4, 9] {
+        let lumped = model_with(|m| m.params.tube_rows = rows);
+        let zonal = model_with(|m| {
+            m.params.tube_rows = rows;
+            m.params.fidelity = 1;
+        });
+        assert_relative_eq!(
+            zonal.outputs.recovered_heat,
+            lumped.outputs.recovered_heat,
+            max_relative = 1e-12
+        );
+        assert_relative_eq!(
+            zonal.outputs.gas_outlet_temperature,
+            lumped.outputs.gas_outlet_temperature,
+            max_relative = 1e-12
+        );
+    }
+}
+
+#[test]
+fn zonal_front_row_fouls_most() {
+    let mut zonal = model_with(|m| m.params.fidelity = 1);
+    run(&mut zonal, FIVE_HOURS, 300.0);
+    let o = &zonal.outputs;
+    let rows = f64::from(zonal.params.tube_rows);
+    assert!(o.deposited_mass_front_row > o.deposited_mass / rows);
+    // Settling on horizontal fins depletes the dust strongly: the front row then dominates.
+    let mut settling = model_with(|m| {
+        m.params.fidelity = 1;
+        m.params.gravity_settling = true;
+    });
+    run(&mut settling, FIVE_HOURS, 300.0);
+    let o = &settling.outputs;
+    assert!(o.deposited_mass_front_row > 2.0 * o.deposited_mass / rows);
+}
+
+#[test]
+fn zonal_with_one_size_bin_reproduces_the_lumped_deposit() {
+    let mut lumped = model_with(|_| {});
+    let mut zonal = model_with(|m| {
+        m.params.fidelity = 1;
+        m.params.size_bins = 1;
+        m.params.angular_zones = 4;
+    });
+    run(&mut lumped, FIVE_HOURS, 600.0);
+    run(&mut zonal, FIVE_HOURS, 600.0);
+    assert_relative_eq!(
+        zonal.outputs.deposited_mass,
+        lumped.outputs.deposited_mass,
+        max_relative = 1e-3
+    );
+    assert_relative_eq!(
+        zonal.outputs.recovered_energy,
+        lumped.outputs.recovered_energy,
+        max_relative = 1e-6
+    );
+}
+
+#[test]
+fn zonal_error_falls_as_resolution_rises() {
+    let deposit = |bins: i32, zones: i32| {
+        let mut m = model_with(|m| {
+            m.params.fidelity = 1;
+            m.params.size_bins = bins;
+            m.params.angular_zones = zones;
+        });
+        run(&mut m, FIVE_HOURS, FIVE_HOURS);
+        m.outputs.deposited_mass
+    };
+    let reference = deposit(64, 16);
+    let errors: Vec<f64> = [1, 2, 4, 8, 16, 32]
+        .iter()
+        .map(|&b| ((deposit(b, 4) - reference) / reference).abs())
+        .collect();
+    assert!(errors.windows(2).all(|w| w[1] < w[0]), "{errors:?}");
+    let angular: Vec<f64> = [1, 2, 4]
+        .iter()
+        .map(|&z| ((deposit(64, z) - reference) / reference).abs())
+        .collect();
+    assert!(angular.windows(2).all(|w| w[1] <= w[0]), "{angular:?}");
+}
+
+#[test]
+fn removal_off_grows_linearly_and_on_approaches_the_asymptote() {
+    let month = 30.0 * 86_400.0;
+    let mut off = model_with(|m| m.params.deposit_removal = false);
+    run(&mut off, month, month / 2.0);
+    let half = off.outputs.deposited_mass;
+    run(&mut off, month, month / 2.0);
+    assert_relative_eq!(off.outputs.deposited_mass, 2.0 * half, max_relative = 1e-12);
+    let mut on = model_with(|_| {});
+    run(&mut on, month, 3600.0);
+    assert!(on.outputs.deposited_mass < off.outputs.deposited_mass);
+    let at_month = on.outputs.deposited_mass;
+    run(&mut on, 11.0 * month, 86_400.0);
+    let at_year = on.outputs.deposited_mass;
+    run(&mut on, month, 86_400.0);
+    assert!(at_year > at_month, "still growing towards the asymptote");
+    assert_relative_eq!(on.outputs.deposited_mass, at_year, max_relative = 1e-3);
+}
+
+#[test]
+fn removal_on_is_the_default_behaviour() {
+    let mut default = model_with(|_| {});
+    let mut explicit = model_with(|m| m.params.deposit_removal = true);
+    run(&mut default, FIVE_HOURS, 600.0);
+    run(&mut explicit, FIVE_HOURS, 600.0);
+    assert_eq!(default.outputs, explicit.outputs);
+}
+
+#[test]
+fn switches_off_are_the_previous_behaviour_and_on_change_the_deposit() {
+    for fidelity in [0, 1] {
+        let mut base = model_with(|m| m.params.fidelity = fidelity);
+        let mut off = model_with(|m| {
+            m.params.fidelity = fidelity;
+            m.params.gravity_settling = false;
+            m.params.extended_tangential = false;
+        });
+        run(&mut base, FIVE_HOURS, 600.0);
+        run(&mut off, FIVE_HOURS, 600.0);
+        assert_eq!(base.outputs, off.outputs);
+
+        let mut settling = model_with(|m| {
+            m.params.fidelity = fidelity;
+            m.params.gravity_settling = true;
+        });
+        run(&mut settling, FIVE_HOURS, 600.0);
+        let s = &settling.outputs;
+        assert!(
+            s.deposited_mass_edge > 100.0 * base.outputs.deposited_mass_edge,
+            "fibers settle on fin faces"
+        );
+        assert!(s.recovered_heat < base.outputs.recovered_heat);
+        assert!(s.pressure_drop > base.outputs.pressure_drop);
+
+        let mut extended = model_with(|m| {
+            m.params.fidelity = fidelity;
+            m.params.extended_tangential = true;
+        });
+        run(&mut extended, FIVE_HOURS, 600.0);
+        // Adhesion widens the sticking window: a little more deposit on every collector.
+        assert!(extended.outputs.deposited_mass > base.outputs.deposited_mass);
+        assert!(extended.outputs.deposited_mass < 1.2 * base.outputs.deposited_mass);
+    }
+}
+
+#[test]
+fn settling_stays_within_the_dust_that_entered() {
+    let mut model = model_with(|m| {
+        m.params.gravity_settling = true;
+        m.params.tube_rows = 20;
+        m.params.fidelity = 1;
+    });
+    run(&mut model, FIVE_HOURS, 600.0);
+    let i = &model.inputs;
+    let face = f64::from(model.params.tubes_per_row)
+        * model.params.fin_side
+        * model.params.evaporator_length;
+    let entered = i.dust_concentration * i.gas_velocity * face * FIVE_HOURS;
+    assert!(model.outputs.deposited_mass <= entered * (1.0 + 1e-12));
+    assert!(
+        model.outputs.deposited_mass > 0.9 * entered,
+        "20 rows of horizontal fins catch nearly all"
+    );
+}
