@@ -26,6 +26,7 @@ pub struct Parameters {
     pub deposit_removal: bool,
     pub gravity_settling: bool,
     pub extended_tangential: bool,
+    pub condensation: bool,
     pub particle_density: f64,
     pub particle_modulus: f64,
     pub particle_poisson_ratio: f64,
@@ -70,6 +71,8 @@ pub struct Inputs {
     pub cold_air_velocity: f64,
     /// Dust mass concentration, kg/m³.
     pub dust_concentration: f64,
+    /// Exhaust humidity ratio, kg water vapour per kg dry air.
+    pub gas_humidity_ratio: f64,
 }
 
 /// Outputs, valid after initialization and after every step.
@@ -94,6 +97,8 @@ pub struct Outputs {
     pub deposit_thickness: f64,
     pub blocked_fraction: f64,
     pub deposited_mass_front_row: f64,
+    pub latent_heat: f64,
+    pub condensate_rate: f64,
 }
 
 /// Why the model refused a call. The message names the offending quantity and its value.
@@ -345,6 +350,7 @@ impl Model {
             deposit_removal: self.params.deposit_removal,
             gravity_settling: self.params.gravity_settling,
             extended_tangential: self.params.extended_tangential,
+            condensation: self.params.condensation,
         }
     }
 
@@ -361,6 +367,7 @@ impl Model {
             cold_velocity: i.cold_air_velocity,
             cold_temperature: i.cold_air_temperature,
             dust_concentration: i.dust_concentration,
+            humidity_ratio: i.gas_humidity_ratio,
         }
     }
 
@@ -447,6 +454,8 @@ impl Model {
             o.deposited_mass / exchanger.design.evaporator.rows as f64
         };
         o.recovered_heat = state.balance.heat_rate;
+        o.latent_heat = state.latent_heat_rate;
+        o.condensate_rate = state.condensate_rate;
         o.gas_outlet_temperature = state.balance.gas_outlet_temperature;
         o.cold_air_outlet_temperature = state.balance.cold_outlet_temperature;
         o.effectiveness = state.balance.effectiveness;

@@ -127,6 +127,7 @@ pub const UNITS: &[UnitDefinition] = &[
     unit("kg/m3", 1, -3, 0, 0, 0),
     unit("kg", 1, 0, 0, 0, 0),
     unit("kg/s", 1, 0, -1, 0, 0),
+    unit("kg/kg", 0, 0, 0, 0, 0),
     unit("W", 1, 2, -3, 0, 0),
     unit("J", 1, 2, -2, 0, 0),
     unit("m2.K/W", -1, 0, 3, 1, 0),
@@ -243,6 +244,9 @@ pub static VARIABLES: &[Variable] = &[
     real!(5, "dust_concentration", Input, Continuous, inputs.dust_concentration, Some("kg/m3"),
         start 150.0e-6, min 0.0, max 0.01,
         "Fiber dust mass concentration in the exhaust (paper: 120-180 mg/m3)"),
+    real!(6, "gas_humidity_ratio", Input, Continuous, inputs.gas_humidity_ratio, Some("kg/kg"),
+        start 0.12, min 0.0, max 1.0,
+        "Exhaust water vapour per dry air (dryer exhaust 0.1-0.35); used when condensation is on"),
     // ---- outputs ------------------------------------------------------------------------------
     output!(100, "deposited_mass", deposited_mass, Some("kg"), min Some(0.0), max None,
         "Total fiber deposit in the exchanger"),
@@ -282,6 +286,10 @@ pub static VARIABLES: &[Variable] = &[
         "Fraction of the fin gap closed by the deposit in the central windward zone (1 = blocked)"),
     output!(118, "deposited_mass_front_row", deposited_mass_front_row, Some("kg"), min Some(0.0), max None,
         "Deposit on the front (first) tube row; rows alike at fidelity 0"),
+    output!(119, "latent_heat", latent_heat, Some("W"), min Some(0.0), max None,
+        "Latent part of recovered_heat from condensing exhaust vapour (condensation switch)"),
+    output!(120, "condensate_rate", condensate_rate, Some("kg/s"), min Some(0.0), max None,
+        "Water condensed from the exhaust on the evaporator (condensation switch)"),
     // ---- integer parameters -------------------------------------------------------------------
     integer!(200, "fidelity", params.fidelity, start 0, min 0, max 2,
         "Fidelity level (MODEL.md 9): 0 lumped, 1 zonal, 2 resolved"),
@@ -302,6 +310,8 @@ pub static VARIABLES: &[Variable] = &[
         "Scene switch: fibers settle onto the upward faces of horizontal fins (vertical heat pipes)"),
     switch!(402, "extended_tangential", params.extended_tangential, start false,
         "Scene switch: tangential criterion with drag and adhesion (paper eq. 9 in full)"),
+    switch!(403, "condensation", params.condensation, start false,
+        "Scene switch: condensation of the humid exhaust on the evaporator (latent heat, enthalpy potential)"),
     // ---- real parameters: particle and wall (paper Table 1) ----------------------------------
     real!(300, "particle_density", Parameter, Fixed, params.particle_density, Some("kg/m3"),
         start 500.0, min 100.0, max 1500.0, "Fiber density (paper Table 1)"),

@@ -31,10 +31,14 @@ use super::exchanger::{
     counterflow_effectiveness, film_coefficient, fin_efficiency, heat_balance, pressure_drop,
     row_effectiveness, side_effectiveness, surface_efficiency, BankGeometry, FinType, HeatBalance,
 };
-use super::gas::GasProperties;
+use super::gas::{GasProperties, AIR_GAS_CONSTANT};
 use super::impaction::{
     collision_efficiency, drag_correction, impact_speed_ratio, normal_cdf, particle_reynolds,
     schiller_naumann, settling_velocity, stokes_number,
+};
+use super::moist_air::{
+    humid_heat_capacity, moist_air_enthalpy, saturation_humidity_ratio, vapour_partial_pressure,
+    wet_row_balance,
 };
 use super::particle::{Particle, SizeDistribution};
 use super::rows::solve_counterflow_rows;
@@ -96,6 +100,8 @@ pub struct Switches {
     pub gravity_settling: bool,
     /// The tangential criterion with drag and adhesion (MODEL.md §4, extended form).
     pub extended_tangential: bool,
+    /// Condensation of the humid exhaust: latent heat by the enthalpy potential (MODEL.md §8).
+    pub condensation: bool,
 }
 
 /// The operating conditions over a step (the FMU's inputs), SI units.
@@ -111,6 +117,8 @@ pub struct Conditions {
     pub cold_temperature: f64,
     /// kg/m³
     pub dust_concentration: f64,
+    /// Water vapour per dry air in the exhaust, kg/kg (used with the condensation switch).
+    pub humidity_ratio: f64,
 }
 
 /// What the deposit does not change over a step: deposition and removal rates per stored zone,
@@ -132,6 +140,9 @@ pub struct OperatingPoint {
     gas_velocity: f64,
     gas_temperature: f64,
     cold_temperature: f64,
+    humidity_ratio: f64,
+    /// Dry-air mass flow of the exhaust, kg/s (partial density of the dry air).
+    dry_air_flow: f64,
     gas_film_coefficient: f64,
     condenser_effectiveness: f64,
     hot_capacity: f64,
@@ -148,6 +159,10 @@ pub struct HeatState {
     pub center_thickness: f64,
     /// Gas-side pressure drop, Pa.
     pub pressure_drop: f64,
+    /// Latent part of the heat rate (condensation switch), W.
+    pub latent_heat_rate: f64,
+    /// Water condensed from the exhaust (condensation switch), kg/s.
+    pub condensate_rate: f64,
 }
 
 /// One size class: its fiber, criteria and mass fraction.
@@ -323,8 +338,18 @@ impl FoulingExchanger {
             gas_velocity: u,
             gas_temperature: c.gas_temperature,
             cold_temperature: c.cold_temperature,
+            humidity_ratio: c.humidity_ratio,
+            dry_air_flow: {
+                let vapour = vapour_partial_pressure(c.humidity_ratio, d.pressure).min(d.pressure);
+                (d.pressure - vapour) / (AIR_GAS_CONSTANT * c.gas_temperature) * u * geo.face_area()
+            },
             gas_film_coefficient,
-            condenser_effectiveness: side_row_effectiveness(d, cold_geo, cold_film, cold_capacity),
+            condenser_effectiveness: side_effectiveness(side_row_ntu(
+                d,
+                cold_geo,
+                cold_film,
+                cold_capacity,
+            )),
             hot_capacity,
             cold_capacity,
         }
@@ -344,10 +369,10 @@ impl FoulingExchanger {
         } else {
             1.0 / rows as f64
         };
-        let row_fouling = |row_mass: &[f64]| -> (f64, f64, f64) {
-            let mut resistance_sum = 0.0;
-            let mut film_sum = 0.0;
-            let mut center_thickness = 0.0;
+        let mut films = [0.0; MAX_ROWS];
+        let (mut mean_resistance, mut center_thickness) = (0.0, 0.0f64);
+        for (row, row_mass) in zone_mass.chunks_exact(ZONES).enumerate() {
+            let (mut resistance_sum, mut film_sum) = (0.0, 0.0);
             for z in 0..ZONES {
                 let mass = row_mass[z] * per_row_share;
                 let t = deposit_thickness(mass, d.deposit_density, self.zone_area[z])
@@ -356,54 +381,22 @@ impl FoulingExchanger {
                 resistance_sum += self.zone_area[z] * r;
                 film_sum += self.zone_area[z] * fouled_film_coefficient(op.gas_film_coefficient, r);
                 if z == CENTER {
-                    center_thickness = t;
+                    center_thickness = center_thickness.max(t);
                 }
             }
-            (
-                resistance_sum / row_area,
-                film_sum / row_area,
-                center_thickness,
-            )
-        };
-        let row_resistance = d.heat_pipe_resistance / geo.tubes_per_row as f64;
-        let row_e0 = |fouled_film: f64| {
-            let evaporator = side_row_effectiveness(d, geo, fouled_film, op.hot_capacity);
-            row_effectiveness(
-                evaporator,
-                op.condenser_effectiveness,
-                op.hot_capacity,
-                op.cold_capacity,
-                row_resistance,
-            )
-        };
-        let c_min = op.hot_capacity.min(op.cold_capacity);
-        let c_max = op.hot_capacity.max(op.cold_capacity);
-        let (effectiveness, mean_resistance, center_thickness) = if self.resolution.resolve_rows {
-            let mut e0 = [0.0; MAX_ROWS];
-            let (mut resistance, mut thickness) = (0.0, 0.0f64);
-            for (row, row_mass) in zone_mass.chunks_exact(ZONES).enumerate() {
-                let (r, film, t) = row_fouling(row_mass);
-                e0[row] = row_e0(film);
-                resistance += r / rows as f64;
-                thickness = thickness.max(t);
-            }
-            (
-                solve_counterflow_rows(&e0[..rows], op.hot_capacity, op.cold_capacity),
-                resistance,
-                thickness,
-            )
+            films[row] = film_sum / row_area;
+            mean_resistance += resistance_sum / row_area;
+        }
+        let stored_rows = zone_mass.len() / ZONES;
+        mean_resistance /= stored_rows as f64;
+        if !self.resolution.resolve_rows {
+            films = [films[0]; MAX_ROWS];
+        }
+        let (balance, latent) = if self.switches.condensation && op.humidity_ratio > 0.0 {
+            self.wet_rows(op, &films[..rows])
         } else {
-            let (r, film, t) = row_fouling(zone_mass);
-            let ratio = if c_max > 0.0 { c_min / c_max } else { 0.0 };
-            (counterflow_effectiveness(row_e0(film), rows, ratio), r, t)
+            (self.dry_rows(op, &films[..rows]), Latent::default())
         };
-        let balance = heat_balance(
-            effectiveness,
-            op.hot_capacity,
-            op.cold_capacity,
-            op.gas_temperature,
-            op.cold_temperature,
-        );
         let mean_thickness = deposit_thickness(
             zone_mass.iter().sum(),
             d.deposit_density,
@@ -415,8 +408,143 @@ impl FoulingExchanger {
             fouling_resistance: mean_resistance,
             center_thickness,
             pressure_drop: pressure_drop(geo, max_velocity, op.gas.density, op.gas.viscosity),
+            latent_heat_rate: latent.heat_rate,
+            condensate_rate: latent.condensate_rate,
         }
     }
+
+    /// Sensible heat balance with the gas-side film coefficient `films` (W/(m²·K)) of each row:
+    /// the closed-form ε_n with rows alike, the row system otherwise (MODEL.md §8).
+    fn dry_rows(&self, op: &OperatingPoint, films: &[f64]) -> HeatBalance {
+        let d = &self.design;
+        let geo = &d.evaporator;
+        let row_resistance = d.heat_pipe_resistance / geo.tubes_per_row as f64;
+        let row_e0 = |film: f64| {
+            let evaporator = side_effectiveness(side_row_ntu(d, geo, film, op.hot_capacity));
+            row_effectiveness(
+                evaporator,
+                op.condenser_effectiveness,
+                op.hot_capacity,
+                op.cold_capacity,
+                row_resistance,
+            )
+        };
+        let effectiveness = if self.resolution.resolve_rows {
+            let mut e0 = [0.0; MAX_ROWS];
+            for (e, &film) in e0.iter_mut().zip(films) {
+                *e = row_e0(film);
+            }
+            solve_counterflow_rows(&e0[..films.len()], op.hot_capacity, op.cold_capacity)
+        } else {
+            let c_min = op.hot_capacity.min(op.cold_capacity);
+            let c_max = op.hot_capacity.max(op.cold_capacity);
+            let ratio = if c_max > 0.0 { c_min / c_max } else { 0.0 };
+            counterflow_effectiveness(row_e0(films[0]), geo.rows, ratio)
+        };
+        heat_balance(
+            effectiveness,
+            op.hot_capacity,
+            op.cold_capacity,
+            op.gas_temperature,
+            op.cold_temperature,
+        )
+    }
+
+    /// Heat balance with condensation of the humid exhaust (MODEL.md §8 scene option): each row
+    /// by the enthalpy-potential wet-row balance of [`wet_row_balance`], rows in counterflow solved
+    /// by sweeps (gas forward, fresh air backward) until the row heats change by less than 1e-12
+    /// relative. Effectiveness is Q over the thermodynamic maximum
+    /// min(C_c ΔT, ṁ_da (i_in − i(T_c,in, min(W_in, W_s(T_c,in))))).
+    fn wet_rows(&self, op: &OperatingPoint, films: &[f64]) -> (HeatBalance, Latent) {
+        let d = &self.design;
+        let geo = &d.evaporator;
+        let rows = films.len();
+        let p = d.pressure;
+        let w_in = op.humidity_ratio;
+        let dry_air_flow = op.dry_air_flow;
+        let moist_capacity = dry_air_flow * humid_heat_capacity(w_in);
+        let row_resistance = d.heat_pipe_resistance / geo.tubes_per_row as f64;
+        let no_heat = HeatBalance {
+            heat_rate: 0.0,
+            gas_outlet_temperature: op.gas_temperature,
+            cold_outlet_temperature: op.cold_temperature,
+            effectiveness: 0.0,
+        };
+        if dry_air_flow <= 0.0
+            || op.cold_capacity <= 0.0
+            || op.gas_temperature <= op.cold_temperature
+        {
+            return (no_heat, Latent::default());
+        }
+        let ntu: Vec<f64> = films
+            .iter()
+            .map(|&f| side_row_ntu(d, geo, f, moist_capacity))
+            .collect();
+        let mut cold_inlet = vec![op.cold_temperature; rows];
+        let mut heat = vec![0.0; rows];
+        let mut outlet = (op.gas_temperature, w_in);
+        let mut latent = Latent::default();
+        for _sweep in 0..200 {
+            let mut gas = (op.gas_temperature, w_in);
+            latent = Latent::default();
+            let mut change = 0.0f64;
+            for r in 0..rows {
+                let (row, _wall) = wet_row_balance(
+                    dry_air_flow,
+                    gas.0,
+                    gas.1,
+                    ntu[r],
+                    op.cold_capacity,
+                    op.condenser_effectiveness,
+                    cold_inlet[r],
+                    row_resistance,
+                    p,
+                );
+                change = change.max((row.heat_rate - heat[r]).abs());
+                heat[r] = row.heat_rate;
+                latent.heat_rate += row.latent_heat_rate;
+                latent.condensate_rate += row.condensate_rate;
+                gas = (row.outlet_temperature, row.outlet_humidity_ratio);
+            }
+            outlet = gas;
+            // Fresh air enters the last row and flows towards the front.
+            let mut air = op.cold_temperature;
+            for r in (0..rows).rev() {
+                cold_inlet[r] = air;
+                air += heat[r] / op.cold_capacity;
+            }
+            let total: f64 = heat.iter().sum();
+            if change <= 1e-12 * total.abs().max(1e-300) {
+                break;
+            }
+        }
+        let heat_rate: f64 = heat.iter().sum::<f64>().max(0.0);
+        let coldest = op.cold_temperature;
+        let lowest_enthalpy =
+            moist_air_enthalpy(coldest, w_in.min(saturation_humidity_ratio(coldest, p)));
+        let maximum = (op.cold_capacity * (op.gas_temperature - coldest))
+            .min(dry_air_flow * (moist_air_enthalpy(op.gas_temperature, w_in) - lowest_enthalpy));
+        let balance = HeatBalance {
+            heat_rate,
+            gas_outlet_temperature: outlet.0,
+            cold_outlet_temperature: op.cold_temperature + heat_rate / op.cold_capacity,
+            effectiveness: if maximum > 0.0 {
+                (heat_rate / maximum).clamp(0.0, 1.0)
+            } else {
+                0.0
+            },
+        };
+        (balance, latent)
+    }
+}
+
+/// Latent part of the heat and condensate, zero without condensation.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Latent {
+    /// W
+    heat_rate: f64,
+    /// kg/s
+    condensate_rate: f64,
 }
 
 /// Largest number of rows the row system handles (the variable table's maximum of `tube_rows`).
@@ -451,15 +579,10 @@ fn side_film_coefficient(
     )
 }
 
-/// Effectiveness of one row on one stream, ε = 1 − exp(−η_o h A / C) with the fin efficiency taken
-/// at the (possibly fouled) film coefficient `film` (W/(m²·K)), `capacity` in W/K (MODEL.md §8).
-/// Zero when the stream does not flow.
-fn side_row_effectiveness(
-    d: &ExchangerDesign,
-    geo: &BankGeometry,
-    film: f64,
-    capacity: f64,
-) -> f64 {
+/// Number of transfer units of one row on one stream, NTU = η_o h A_row / C, with the fin
+/// efficiency taken at the (possibly fouled) film coefficient `film` (W/(m²·K)), `capacity` in W/K
+/// (MODEL.md §8). Zero when the stream does not flow.
+fn side_row_ntu(d: &ExchangerDesign, geo: &BankGeometry, film: f64, capacity: f64) -> f64 {
     if capacity <= 0.0 || film <= 0.0 {
         return 0.0;
     }
@@ -468,8 +591,7 @@ fn side_row_effectiveness(
         geo.fin_area() / total_area,
         fin_efficiency(geo, film, d.fin_conductivity),
     );
-    let row_area = total_area / geo.rows as f64;
-    side_effectiveness(eta_o * film * row_area / capacity)
+    eta_o * film * (total_area / geo.rows as f64) / capacity
 }
 
 /// Receiving area per zone of the whole evaporator, m² (see the module's zone closures).
