@@ -187,3 +187,49 @@ fn settling_stays_within_the_dust_that_entered() {
         "20 rows of horizontal fins catch nearly all"
     );
 }
+
+#[test]
+fn condensation_adds_latent_heat_and_off_or_dry_is_the_sensible_model() {
+    for fidelity in [0, 1] {
+        let dry = model_with(|m| m.params.fidelity = fidelity);
+        let dry_exhaust = model_with(|m| {
+            m.params.fidelity = fidelity;
+            m.params.condensation = true;
+            m.inputs.gas_humidity_ratio = 0.0;
+        });
+        assert_relative_eq!(
+            dry_exhaust.outputs.recovered_heat,
+            dry.outputs.recovered_heat,
+            max_relative = 1e-9
+        );
+        assert_eq!(dry.outputs.latent_heat, 0.0);
+        let latent: Vec<f64> = [0.12, 0.2, 0.3]
+            .iter()
+            .map(|&w| {
+                let humid = model_with(|m| {
+                    m.params.fidelity = fidelity;
+                    m.params.condensation = true;
+                    m.inputs.gas_humidity_ratio = w;
+                });
+                let (i, o, p) = (&humid.inputs, &humid.outputs, &humid.params);
+                assert!(o.recovered_heat > dry.outputs.recovered_heat);
+                assert!(o.condensate_rate > 0.0 && o.latent_heat < o.recovered_heat);
+                assert!((0.0..=1.0).contains(&o.effectiveness));
+                // The fresh air takes exactly the heat the exhaust gave.
+                let gas = fouling_heat_exchanger::physics::gas::GasProperties::of_air(
+                    i.cold_air_temperature,
+                    p.ambient_pressure,
+                );
+                let face = f64::from(p.tubes_per_row) * p.fin_side * p.condenser_length;
+                let cold = gas.density * i.cold_air_velocity * face * gas.heat_capacity;
+                assert_relative_eq!(
+                    cold * (o.cold_air_outlet_temperature - i.cold_air_temperature),
+                    o.recovered_heat,
+                    max_relative = 1e-9
+                );
+                o.latent_heat
+            })
+            .collect();
+        assert!(latent.windows(2).all(|w| w[1] > w[0]), "{latent:?}");
+    }
+}
