@@ -5,10 +5,11 @@
 //! The logger is a stand-in for a C host: it formats each message with `snprintf` (as hosts run
 //! `vsnprintf`) and records it with the environment pointer it was called with.
 
+mod abi_common;
+
 use fmi_sys::fmi2::{self as f, Fmi2Binding};
 use fouling_heat_exchanger::variables::{self, Causality, VARIABLES};
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
-use std::path::PathBuf;
 use std::sync::{Mutex, OnceLock};
 
 extern "C" {
@@ -21,22 +22,9 @@ const DISCARD: f::fmi2Status = f::fmi2Status_fmi2Discard;
 const ERROR: f::fmi2Status = f::fmi2Status_fmi2Error;
 const CO_SIMULATION: f::fmi2Type = f::fmi2Type_fmi2CoSimulation;
 
-/// The cdylib cargo built for this test run: target/<profile>/, the parent of deps/.
-fn library_path() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    exe.parent()
-        .and_then(|deps| deps.parent())
-        .unwrap()
-        .join("libfouling_heat_exchanger.so")
-}
-
 fn lib() -> &'static Fmi2Binding {
     static LIB: OnceLock<Fmi2Binding> = OnceLock::new();
-    LIB.get_or_init(|| {
-        // SAFETY: loading the FMU library runs no initialization code of its own.
-        unsafe { Fmi2Binding::new(library_path()) }
-            .unwrap_or_else(|e| panic!("{}: {e}", library_path().display()))
-    })
+    LIB.get_or_init(abi_common::load_library)
 }
 
 /// One message as the host received it.
@@ -144,6 +132,16 @@ fn callbacks(log: &Log) -> Box<f::fmi2CallbackFunctions> {
 
 /// `fmi2Instantiate` with these arguments; `Err` holds the log when it returns NULL.
 fn instantiate(name: &str, fmu_type: f::fmi2Type, guid: &str) -> Result<Fmu, Vec<Entry>> {
+    instantiate_logging(name, fmu_type, guid, false)
+}
+
+/// [`instantiate`] with `loggingOn` as given.
+fn instantiate_logging(
+    name: &str,
+    fmu_type: f::fmi2Type,
+    guid: &str,
+    logging_on: bool,
+) -> Result<Fmu, Vec<Entry>> {
     let log = Box::new(Log::default());
     let callbacks = callbacks(&log);
     let (name, guid) = (CString::new(name).unwrap(), CString::new(guid).unwrap());
@@ -157,7 +155,7 @@ fn instantiate(name: &str, fmu_type: f::fmi2Type, guid: &str) -> Result<Fmu, Vec
             resources.as_ptr(),
             &*callbacks,
             0,
-            0,
+            c_int::from(logging_on),
         )
     };
     if c.is_null() {
@@ -754,6 +752,17 @@ fn logger_gets_the_environment_and_escaped_percent() {
     assert!(
         entry.printed.contains("unknown log category \"log%d%%s\""),
         "{entry:?}"
+    );
+}
+
+#[test]
+fn logging_on_at_instantiation_reports_events_with_the_resource_location() {
+    let fmu = instantiate_logging("verbose", CO_SIMULATION, &variables::guid(), true).unwrap();
+    let entry = fmu.last();
+    assert_eq!((entry.status, entry.category.as_str()), (OK, "logEvents"));
+    assert_eq!(
+        entry.printed,
+        "fmi2Instantiate: instantiated, resource location file:///tmp/fouling%20resources/"
     );
 }
 

@@ -6,20 +6,12 @@
 //! our struct, whose layout is compared field by field with the header's. The built library is
 //! loaded to prove every symbol is exported under its C name.
 
+mod abi_common;
+
 use fmi_sys::fmi2 as standard;
 use fouling_heat_exchanger::fmi2 as ours;
 use fouling_heat_exchanger::fmi2::types as t;
 use std::mem::{align_of, offset_of, size_of};
-use std::path::PathBuf;
-
-/// The cdylib cargo built next to this test (target/<profile>/deps/.. ).
-fn library_path() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    exe.parent()
-        .and_then(|deps| deps.parent())
-        .unwrap()
-        .join("libfouling_heat_exchanger.so")
-}
 
 macro_rules! exports_match_the_standard {
     ($($name:ident: $ty:ident),* $(,)?) => {
@@ -36,9 +28,7 @@ macro_rules! exports_match_the_standard {
 
         #[test]
         fn every_function_is_exported_by_the_library() {
-            // SAFETY: loading the FMU runs no initialization code of its own.
-            let binding = unsafe { standard::Fmi2Binding::new(library_path()) }
-                .unwrap_or_else(|e| panic!("{}: {e}", library_path().display()));
+            let binding = abi_common::load_library();
             $(assert!(binding.$name.is_ok(), "{} missing", stringify!($name));)*
             assert!(binding.fmi2Instantiate.is_ok() && binding.fmi2NewDiscreteStates.is_ok());
             assert_eq!(STANDARD_NAMES.len(), 44, "fmi2FunctionTypes.h 2.0.4 declares 44 functions");
@@ -108,27 +98,20 @@ fn signatures_of_functions_taking_structs() {
     ) -> standard::fmi2Status = ours::fmi2NewDiscreteStates;
 }
 
+/// Size, alignment and the offset of every listed field agree.
+macro_rules! same_layout {
+    ($ours:ty, $theirs:ty: $($field:ident),*) => {
+        assert_eq!(size_of::<$ours>(), size_of::<$theirs>());
+        assert_eq!(align_of::<$ours>(), align_of::<$theirs>());
+        $(assert_eq!(offset_of!($ours, $field), offset_of!($theirs, $field), stringify!($field));)*
+    };
+}
+
 #[test]
 fn callback_struct_has_the_header_layout_and_field_types() {
-    type Ours = t::fmi2CallbackFunctions;
-    type Theirs = standard::fmi2CallbackFunctions;
-    assert_eq!(size_of::<Ours>(), size_of::<Theirs>());
-    assert_eq!(align_of::<Ours>(), align_of::<Theirs>());
-    assert_eq!(offset_of!(Ours, logger), offset_of!(Theirs, logger));
-    assert_eq!(
-        offset_of!(Ours, allocateMemory),
-        offset_of!(Theirs, allocateMemory)
-    );
-    assert_eq!(offset_of!(Ours, freeMemory), offset_of!(Theirs, freeMemory));
-    assert_eq!(
-        offset_of!(Ours, stepFinished),
-        offset_of!(Theirs, stepFinished)
-    );
-    assert_eq!(
-        offset_of!(Ours, componentEnvironment),
-        offset_of!(Theirs, componentEnvironment)
-    );
-    let ours = Ours {
+    same_layout!(t::fmi2CallbackFunctions, standard::fmi2CallbackFunctions:
+        logger, allocateMemory, freeMemory, stepFinished, componentEnvironment);
+    let ours = t::fmi2CallbackFunctions {
         logger: None,
         allocateMemory: None,
         freeMemory: None,
@@ -145,34 +128,9 @@ fn callback_struct_has_the_header_layout_and_field_types() {
 
 #[test]
 fn event_info_has_the_header_layout() {
-    type Ours = t::fmi2EventInfo;
-    type Theirs = standard::fmi2EventInfo;
-    assert_eq!(size_of::<Ours>(), size_of::<Theirs>());
-    assert_eq!(align_of::<Ours>(), align_of::<Theirs>());
-    assert_eq!(
-        offset_of!(Ours, newDiscreteStatesNeeded),
-        offset_of!(Theirs, newDiscreteStatesNeeded)
-    );
-    assert_eq!(
-        offset_of!(Ours, terminateSimulation),
-        offset_of!(Theirs, terminateSimulation)
-    );
-    assert_eq!(
-        offset_of!(Ours, nominalsOfContinuousStatesChanged),
-        offset_of!(Theirs, nominalsOfContinuousStatesChanged)
-    );
-    assert_eq!(
-        offset_of!(Ours, valuesOfContinuousStatesChanged),
-        offset_of!(Theirs, valuesOfContinuousStatesChanged)
-    );
-    assert_eq!(
-        offset_of!(Ours, nextEventTimeDefined),
-        offset_of!(Theirs, nextEventTimeDefined)
-    );
-    assert_eq!(
-        offset_of!(Ours, nextEventTime),
-        offset_of!(Theirs, nextEventTime)
-    );
+    same_layout!(t::fmi2EventInfo, standard::fmi2EventInfo:
+        newDiscreteStatesNeeded, terminateSimulation, nominalsOfContinuousStatesChanged,
+        valuesOfContinuousStatesChanged, nextEventTimeDefined, nextEventTime);
 }
 
 #[test]

@@ -6,9 +6,23 @@
 use crate::variables::{Causality, Variability, Variable};
 use serde::{Deserialize, Serialize};
 
-/// A state of the FMI 2.0 co-simulation state machine (standard, section 4.2.4).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum CallState {
+/// Declares [`CallState`] and the list of all its variants from one list.
+macro_rules! call_states {
+    ($($(#[$doc:meta])* $state:ident,)*) => {
+        /// A state of the FMI 2.0 co-simulation state machine (standard, section 4.2.4).
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+        pub enum CallState {
+            $($(#[$doc])* $state,)*
+        }
+
+        impl CallState {
+            /// Every state, in declaration order.
+            pub const ALL: &'static [CallState] = &[$(CallState::$state),*];
+        }
+    };
+}
+
+call_states! {
     /// Before `fmi2Instantiate` and after `fmi2FreeInstance`. No live instance is ever in it; it is
     /// listed so the table reads like the standard's.
     StartAndEnd,
@@ -44,8 +58,22 @@ impl StateMask {
         StateMask(bits)
     }
 
+    /// The same set without `state`.
+    const fn without(self, state: CallState) -> Self {
+        StateMask(self.0 & !(1 << state as u16))
+    }
+
     pub fn contains(self, state: CallState) -> bool {
         self.0 & (1 << state as u16) != 0
+    }
+
+    /// The states in the set, in declaration order.
+    pub fn states(self) -> Vec<CallState> {
+        CallState::ALL
+            .iter()
+            .copied()
+            .filter(|&s| self.contains(s))
+            .collect()
     }
 }
 
@@ -104,42 +132,18 @@ impl Call {
 
 use CallState::*;
 
-/// Every state an instance can be in while it is usable (all but Fatal and StartAndEnd).
-const LIVE: StateMask = StateMask::of(&[
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    StepCanceled,
-    Terminated,
-    Error,
-]);
+/// `fmi2FreeInstance` releases the memory in every state, even after a fatal error.
+const ANY: StateMask = StateMask::of(CallState::ALL).without(StartAndEnd);
+/// Every state an instance can be in while it is usable.
+const LIVE: StateMask = ANY.without(Fatal);
 /// Where FMU states can be taken, restored and (de)serialized, and where reset is allowed.
 const RESTORABLE: StateMask = LIVE;
 /// Where values can be read: from initialization mode on.
-const READABLE: StateMask = StateMask::of(&[
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    StepCanceled,
-    Terminated,
-    Error,
-]);
+const READABLE: StateMask = LIVE.without(Instantiated);
 /// Where values can be written (each variable further restricted by [`may_set`]).
 const WRITABLE: StateMask = StateMask::of(&[Instantiated, InitializationMode, StepComplete]);
 /// Where the co-simulation status can be asked.
 const STATUS: StateMask = StateMask::of(&[StepComplete, StepFailed, StepCanceled, Terminated]);
-/// `fmi2FreeInstance` releases the memory even after a fatal error.
-const ANY: StateMask = StateMask::of(&[
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    StepCanceled,
-    Terminated,
-    Error,
-    Fatal,
-]);
 
 /// The states in which `call` may be made. Capabilities this FMU does not have (directional and
 /// input/output derivatives, asynchronous steps, every Model Exchange function) are "allowed" in
@@ -212,23 +216,8 @@ mod tests {
     use super::*;
     use crate::variables::{by_name, VARIABLES};
 
-    const ALL_STATES: [CallState; 9] = [
-        StartAndEnd,
-        Instantiated,
-        InitializationMode,
-        StepComplete,
-        StepFailed,
-        StepCanceled,
-        Terminated,
-        Error,
-        Fatal,
-    ];
-
     fn states_for(call: Call) -> Vec<CallState> {
-        ALL_STATES
-            .into_iter()
-            .filter(|&s| allowed(call).contains(s))
-            .collect()
+        allowed(call).states()
     }
 
     #[test]
@@ -305,14 +294,14 @@ mod tests {
         assert!(!may_set(fixed, StepComplete));
         assert!(may_set(input, Instantiated) && may_set(input, StepComplete));
         assert!(!may_set(input, Terminated));
-        assert!(ALL_STATES.iter().all(|&s| !may_set(output, s)));
+        assert!(CallState::ALL.iter().all(|&s| !may_set(output, s)));
         assert!(set_refusal(fixed, StepComplete).contains("fixed parameter"));
     }
 
     #[test]
     fn every_variable_is_settable_somewhere_unless_output() {
         for v in VARIABLES {
-            let somewhere = ALL_STATES.iter().any(|&s| may_set(v, s));
+            let somewhere = CallState::ALL.iter().any(|&s| may_set(v, s));
             assert_eq!(somewhere, v.causality != Causality::Output, "{}", v.name);
         }
     }

@@ -66,9 +66,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
     let name = args.instance_name.clone().unwrap_or_default();
     let refusal = match catch_panic(|| Instance::new(args)) {
         Ok(Ok(instance)) => {
-            instance
-                .logger
-                .log(Status::Ok, "fmi2Instantiate: instantiated");
+            let resources = instance.resource_location.as_deref().unwrap_or("NULL");
+            let message = format!("fmi2Instantiate: instantiated, resource location {resources}");
+            instance.logger.log(Status::Ok, &message);
             return Box::into_raw(Box::new(instance)).cast();
         }
         Ok(Err(reason)) => (Status::Error, reason),

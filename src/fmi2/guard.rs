@@ -150,8 +150,9 @@ pub fn run(
     let name = call.name();
     if !allowed(call).contains(instance.state) {
         let message = format!(
-            "{name}: illegal call sequence (the instance is in state {:?})",
-            instance.state
+            "{name}: illegal call sequence (the instance is in state {:?}; the call is allowed in {:?})",
+            instance.state,
+            allowed(call).states()
         );
         instance.logger.log(Status::Error, &message);
         return Status::Error;

@@ -115,8 +115,7 @@ impl Logger {
 
     /// Whether a message of `status` reaches the host.
     pub fn is_reported(&self, status: Status) -> bool {
-        let category = Category::for_status(status);
-        status != Status::Ok || self.enabled & (category.bit() | Category::All.bit()) != 0
+        status != Status::Ok || self.enabled & Category::for_status(status).bit() != 0
     }
 
     /// Passes `message` to the host under the category of `status`, if it is reported.
@@ -214,6 +213,17 @@ mod tests {
             .unwrap();
         assert!(logger.is_reported(Status::Ok));
         logger.set_debug_logging(false, &[]).unwrap();
+        assert!(!logger.is_reported(Status::Ok));
+        logger.set_debug_logging(true, &["logAll".into()]).unwrap();
+        assert!(logger.is_reported(Status::Ok));
+    }
+
+    #[test]
+    fn log_all_is_every_category_and_each_can_be_switched_off_after() {
+        let mut logger = Logger::new(None, std::ptr::null_mut(), "x", true);
+        logger
+            .set_debug_logging(false, &["logEvents".into()])
+            .unwrap();
         assert!(!logger.is_reported(Status::Ok));
         logger.set_debug_logging(true, &["logAll".into()]).unwrap();
         assert!(logger.is_reported(Status::Ok));

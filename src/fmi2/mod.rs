@@ -1,30 +1,30 @@
 //! The FMI 2.0 co-simulation C ABI of the FMU: every function of `fmi2Functions.h` is exported
 //! (unmangled, from the cdylib) and forwards to the [`crate::Model`] through the variable table.
 //!
-//! - [`types`]: the C types of the standard's headers, by hand (no bindgen at build time).
-//! - [`call_state`]: the state machine: one table of the states each call is allowed in.
-//! - [`guard`]: the one wrapper of every export: state check, panic catching, status and logging.
-//! - [`logging`]: the host logger and the declared log categories ([`LOG_CATEGORIES`]).
-//! - [`instance`], [`lifecycle`], [`values`], [`cosim`], [`state`]: what the calls do.
-//! - [`exports`], [`unsupported`]: the exported functions themselves, thin shells.
-//! - [`ffi`]: raw pointers to slices and strings, refusing NULL.
+//! - `types` (public): the C types of the standard's headers, by hand (no bindgen at build time).
+//! - `call_state`: the state machine: one table of the states each call is allowed in.
+//! - `guard`: the one wrapper of every export: state check, panic catching, status and logging.
+//! - `logging`: the host logger and the declared log categories ([`LOG_CATEGORIES`], public).
+//! - `instance`, `lifecycle`, `values`, `cosim`, `state`: what the calls do.
+//! - `exports`, `unsupported`: the exported functions themselves, thin shells, re-exported here.
+//! - `ffi`: raw pointers to slices and strings, refusing NULL.
 //!
 //! All `unsafe` of the crate lives in this module, each block with its `SAFETY:` reason. Nothing
 //! here is shared between instances; the only process-wide item is a panic hook installed once
-//! (see [`guard`]), which keeps panic messages off stderr and holds no instance data.
+//! (see `guard`), which keeps panic messages off stderr and holds no instance data.
 
-pub mod call_state;
-pub mod cosim;
-pub mod exports;
-pub mod ffi;
-pub mod guard;
-pub mod instance;
-pub mod lifecycle;
-pub mod logging;
-pub mod state;
+mod call_state;
+mod cosim;
+mod exports;
+mod ffi;
+mod guard;
+mod instance;
+mod lifecycle;
+mod logging;
+mod state;
 pub mod types;
-pub mod unsupported;
-pub mod values;
+mod unsupported;
+mod values;
 
 pub use exports::*;
 pub use logging::LOG_CATEGORIES;

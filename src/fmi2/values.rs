@@ -40,47 +40,34 @@ pub struct Real;
 pub struct Integer;
 pub struct Boolean;
 
-impl ValueKind for Real {
-    type C = fmi2Real;
-    type M = f64;
-    const NAME: &'static str = "Real";
-    fn accessors(access: &Access) -> Option<Accessors<f64>> {
-        match *access {
-            Access::Real { get, set } => Some((get, set)),
-            _ => None,
+/// A kind whose C and model types are the same number type.
+macro_rules! same_number_kind {
+    ($kind:ident, $variant:ident, $t:ty) => {
+        impl ValueKind for $kind {
+            type C = $t;
+            type M = $t;
+            const NAME: &'static str = stringify!($kind);
+            fn accessors(access: &Access) -> Option<Accessors<$t>> {
+                match *access {
+                    Access::$variant { get, set } => Some((get, set)),
+                    _ => None,
+                }
+            }
+            fn to_c(value: $t) -> $t {
+                value
+            }
+            fn to_model(value: $t) -> $t {
+                value
+            }
+            fn as_f64(value: $t) -> f64 {
+                f64::from(value)
+            }
         }
-    }
-    fn to_c(value: f64) -> fmi2Real {
-        value
-    }
-    fn to_model(value: fmi2Real) -> f64 {
-        value
-    }
-    fn as_f64(value: f64) -> f64 {
-        value
-    }
+    };
 }
 
-impl ValueKind for Integer {
-    type C = fmi2Integer;
-    type M = i32;
-    const NAME: &'static str = "Integer";
-    fn accessors(access: &Access) -> Option<Accessors<i32>> {
-        match *access {
-            Access::Integer { get, set } => Some((get, set)),
-            _ => None,
-        }
-    }
-    fn to_c(value: i32) -> fmi2Integer {
-        value
-    }
-    fn to_model(value: fmi2Integer) -> i32 {
-        value
-    }
-    fn as_f64(value: i32) -> f64 {
-        f64::from(value)
-    }
-}
+same_number_kind!(Real, Real, fmi2Real);
+same_number_kind!(Integer, Integer, fmi2Integer);
 
 impl ValueKind for Boolean {
     type C = fmi2Boolean;
@@ -260,8 +247,12 @@ mod tests {
     #[test]
     fn integers_checked_by_model_support_and_readable_after_init() {
         let (mut instance, _) = instance_with_log();
-        let err = set_values::<Integer>(&mut instance, &[vr("fidelity")], &[1]).unwrap_err();
-        assert!(format!("{err:?}").contains("not implemented"));
+        let fidelity = by_name("fidelity").unwrap();
+        for level in 0..=2 {
+            let accepted = set_values::<Integer>(&mut instance, &[vr("fidelity")], &[level]);
+            let supported = variables::check_value(fidelity, f64::from(level));
+            assert_eq!(accepted.is_ok(), supported.is_ok(), "fidelity {level}");
+        }
         set_values::<Integer>(&mut instance, &[vr("fin_type")], &[2]).unwrap();
         instance.state = CallState::InitializationMode;
         let mut out = [0; 1];
