@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FoulingHeatExchanger" guid="{b532ccab-38a6-30fb-ea6c-4867cfc55b5a}" description="Heat-pipe heat exchanger recovering heat from wood-fiber dryer exhaust while fiber dust fouls its fins (Pan et al.): deposit growth, fouling resistance, recovered heat" generationTool="fmu_build 0.1.0 (fmi-schema 0.8.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FoulingHeatExchanger" guid="{8ef4049a-4131-dbf6-07c0-c98c2052a394}" description="Heat-pipe heat exchanger recovering heat from wood-fiber dryer exhaust while fiber dust fouls its fins (Pan et al.): deposit growth, fouling resistance, recovered heat" generationTool="fmu_build 0.1.0 (fmi-schema 0.8.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FoulingHeatExchanger" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -50,11 +50,11 @@
     </Unit>
   </UnitDefinitions>
   <LogCategories>
-    <Category name="logEvents" description="Mode changes and other events of the instance"/>
-    <Category name="logStatusWarning" description="Calls that return fmi2Warning"/>
-    <Category name="logStatusError" description="Calls that return fmi2Error"/>
-    <Category name="logStatusFatal" description="Calls that return fmi2Fatal"/>
-    <Category name="logAll" description="Every message, including calls that succeed"/>
+    <Category name="logEvents" description="Mode changes: instantiation, initialization, termination, reset, FMU state restore"/>
+    <Category name="logStatusWarning" description="Warnings (fmi2Warning), e.g. a blocked fin passage; always reported"/>
+    <Category name="logStatusError" description="Refused or failed calls (fmi2Error, fmi2Discard), with the reason; always reported"/>
+    <Category name="logStatusFatal" description="Fatal errors (fmi2Fatal): an internal fault was caught; always reported"/>
+    <Category name="logAll" description="All of the above"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="18000" stepSize="60"/>
   <ModelVariables>
@@ -127,7 +127,10 @@
     <ScalarVariable name="blocked_fraction" valueReference="117" description="Fraction of the fin gap closed by the deposit in the central windward zone (1 = blocked)" causality="output" variability="continuous">
       <Real min="0" max="1"/>
     </ScalarVariable>
-    <ScalarVariable name="fidelity" valueReference="200" description="Fidelity level (MODEL.md 9): 0 lumped" causality="parameter" variability="fixed">
+    <ScalarVariable name="deposited_mass_front_row" valueReference="118" description="Deposit on the front (first) tube row; rows alike at fidelity 0" causality="output" variability="continuous">
+      <Real unit="kg" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="fidelity" valueReference="200" description="Fidelity level (MODEL.md 9): 0 lumped, 1 zonal, 2 resolved" causality="parameter" variability="fixed">
       <Integer min="0" max="2" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="fin_type" valueReference="201" description="Fin type: 1 rectangular plate fin, 2 H fin (slot through the centre)" causality="parameter" variability="fixed">
@@ -138,6 +141,15 @@
     </ScalarVariable>
     <ScalarVariable name="tubes_per_row" valueReference="203" description="Number of heat pipes per row" causality="parameter" variability="fixed">
       <Integer min="1" max="200" start="8"/>
+    </ScalarVariable>
+    <ScalarVariable name="size_bins" valueReference="204" description="Size classes of the fiber distribution (fidelity &gt;= 1)" causality="parameter" variability="fixed">
+      <Integer min="1" max="64" start="8"/>
+    </ScalarVariable>
+    <ScalarVariable name="angular_zones" valueReference="205" description="Angular quadrature bands of the impact map on each pipe front (fidelity &gt;= 1)" causality="parameter" variability="fixed">
+      <Integer min="1" max="64" start="4"/>
+    </ScalarVariable>
+    <ScalarVariable name="deposit_removal" valueReference="400" description="Scene switch: Kern-Seaton removal of the deposit by wall shear (off: deposits only grow)" causality="parameter" variability="fixed">
+      <Boolean start="true"/>
     </ScalarVariable>
     <ScalarVariable name="particle_density" valueReference="300" description="Fiber density (paper Table 1)" causality="parameter" variability="fixed">
       <Real unit="kg/m3" min="100" max="1500" start="500"/>
@@ -247,6 +259,7 @@
       <Unknown index="21"/>
       <Unknown index="22"/>
       <Unknown index="23"/>
+      <Unknown index="24"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="6"/>
@@ -267,6 +280,7 @@
       <Unknown index="21"/>
       <Unknown index="22"/>
       <Unknown index="23"/>
+      <Unknown index="24"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -19,15 +19,8 @@ use fouling_heat_exchanger::variables::{
 use fouling_heat_exchanger::MODEL_IDENTIFIER;
 use hard_xml::{XmlRead, XmlWrite};
 
-/// Log categories declared in the XML, name and description. Stand-in with the agreed names until
-/// the FMI layer exports `fouling_heat_exchanger::fmi2::LOG_CATEGORIES`; then it is re-exported here.
-pub const LOG_CATEGORIES: &[(&str, &str)] = &[
-    ("logEvents", "Mode changes and other events of the instance"),
-    ("logStatusWarning", "Calls that return fmi2Warning"),
-    ("logStatusError", "Calls that return fmi2Error"),
-    ("logStatusFatal", "Calls that return fmi2Fatal"),
-    ("logAll", "Every message, including calls that succeed"),
-];
+/// Log categories declared in the XML, `(name, description)`: the FMI layer's own list.
+pub use fouling_heat_exchanger::fmi2::LOG_CATEGORIES;
 
 /// One-line description of the model, also used in the documentation.
 pub const MODEL_DESCRIPTION: &str = "Heat-pipe heat exchanger recovering heat from wood-fiber dryer \

@@ -23,15 +23,13 @@ fn value(v: &Variable, x: f64) -> String {
     }
 }
 
-/// `[min, max]`, with an open side written as ∞ (empty when the variable has no bounds).
+/// `[min, max]`, `≥ min` or `≤ max` (empty when the variable has no bounds).
 pub fn range(v: &Variable) -> String {
     match (v.min, v.max) {
         (None, None) => String::new(),
-        (lo, hi) => format!(
-            "[{}, {}]",
-            lo.map_or("−∞".to_owned(), |x| value(v, x)),
-            hi.map_or("∞".to_owned(), |x| value(v, x))
-        ),
+        (Some(lo), None) => format!("≥ {}", value(v, lo)),
+        (None, Some(hi)) => format!("≤ {}", value(v, hi)),
+        (Some(lo), Some(hi)) => format!("[{}, {}]", value(v, lo), value(v, hi)),
     }
 }
 

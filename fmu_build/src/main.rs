@@ -1,7 +1,7 @@
 //! `cargo run --release -p fmu_build [-- --check | --readme-table | --help]`
 //!
 //! Builds the release cdylib, writes `modelDescription/modelDescription.xml` from the variable table
-//! (with `--check`: fails instead when the committed file differs), zips
+//! and the variable table in README.md (with `--check`: fails instead when either is stale), zips
 //! `target/fmu/FoulingHeatExchanger.fmu` and re-opens it to check it.
 
 use fmu_build::{docs, package};
@@ -10,10 +10,10 @@ use std::fs;
 use std::process::ExitCode;
 
 const USAGE: &str = "usage: fmu_build [--check | --readme-table | --help]
-  (no option)     build the release library, refresh modelDescription/modelDescription.xml,
-                  write and check target/fmu/FoulingHeatExchanger.fmu
-  --check         the same, but fail when the committed modelDescription.xml is stale
-                  instead of rewriting it
+  (no option)     build the release library, refresh modelDescription/modelDescription.xml and
+                  the README's variable table, write and check target/fmu/FoulingHeatExchanger.fmu
+  --check         the same, but fail when the committed modelDescription.xml or the README's
+                  variable table is stale instead of rewriting them
   --readme-table  print the README's variable table (markdown) and exit";
 
 enum Mode {
@@ -27,7 +27,12 @@ fn run(mode: Mode) -> package::Result<()> {
     match mode {
         Mode::Check => {
             package::check_committed(&root, &generated)?;
-            println!("{} is up to date", package::MODEL_DESCRIPTION_PATH);
+            package::sync_readme_table(&root, false)?;
+            println!(
+                "{} and the variable table in {} are up to date",
+                package::MODEL_DESCRIPTION_PATH,
+                package::README_PATH
+            );
         }
         Mode::Write => {
             let changed = package::write_committed(&root, &generated)?;
@@ -36,6 +41,16 @@ fn run(mode: Mode) -> package::Result<()> {
                 package::MODEL_DESCRIPTION_PATH,
                 if changed {
                     "written (changed: commit it)"
+                } else {
+                    "unchanged"
+                }
+            );
+            let changed = package::sync_readme_table(&root, true)?;
+            println!(
+                "variable table in {} {}",
+                package::README_PATH,
+                if changed {
+                    "refreshed (changed: commit it)"
                 } else {
                     "unchanged"
                 }

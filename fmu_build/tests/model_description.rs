@@ -121,3 +121,33 @@ fn generation_is_deterministic_and_indented() {
     assert!(a.ends_with("</fmiModelDescription>\n"));
     assert!(a.lines().count() > VARIABLES.len() * 3);
 }
+
+#[test]
+fn readme_variable_table_matches_the_variable_table() {
+    if let Err(e) = package::sync_readme_table(&package::workspace_root(), false) {
+        panic!("{e}");
+    }
+}
+
+#[test]
+fn readme_table_is_replaced_between_its_markers_only() {
+    let readme = format!(
+        "# x\nbefore\n{}\nold table\n{}\nafter\n",
+        package::TABLE_BEGIN,
+        package::TABLE_END
+    );
+    let updated = package::readme_with_table(&readme, "| new |\n").unwrap();
+    assert_eq!(
+        updated,
+        format!(
+            "# x\nbefore\n{}\n| new |\n{}\nafter\n",
+            package::TABLE_BEGIN,
+            package::TABLE_END
+        )
+    );
+    assert_eq!(
+        package::readme_with_table(&updated, "| new |\n").unwrap(),
+        updated
+    );
+    assert!(package::readme_with_table("no markers", "t").is_err());
+}

@@ -10,8 +10,8 @@ from fmpy.fmi1 import FMICallException
 
 from conftest import PAPER_INPUTS
 
-# Fidelity levels the FMU implements (MODEL.md 9). Add 1 and 2 here when they land.
-IMPLEMENTED_FIDELITY_LEVELS = (0,)
+# Fidelity levels the FMU implements (MODEL.md 9). Add 2 here when it lands.
+IMPLEMENTED_FIDELITY_LEVELS = (0, 1)
 DECLARED_FIDELITY_LEVELS = (0, 1, 2)
 REFUSED_FIDELITY_VALUES = [
     v for v in DECLARED_FIDELITY_LEVELS if v not in IMPLEMENTED_FIDELITY_LEVELS
