@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FoulingHeatExchanger" guid="{8ef4049a-4131-dbf6-07c0-c98c2052a394}" description="Heat-pipe heat exchanger recovering heat from wood-fiber dryer exhaust while fiber dust fouls its fins (Pan et al.): deposit growth, fouling resistance, recovered heat" generationTool="fmu_build 0.1.0 (fmi-schema 0.8.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FoulingHeatExchanger" guid="{19ff73d5-52d4-3453-2f1a-f7b3343f0c40}" description="Heat-pipe heat exchanger recovering heat from wood-fiber dryer exhaust while fiber dust fouls its fins (Pan et al.): deposit growth, fouling resistance, recovered heat" generationTool="fmu_build 0.1.0 (fmi-schema 0.8.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FoulingHeatExchanger" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -17,6 +17,9 @@
     </Unit>
     <Unit name="kg/s">
       <BaseUnit kg="1" s="-1"/>
+    </Unit>
+    <Unit name="kg/kg">
+      <BaseUnit/>
     </Unit>
     <Unit name="W">
       <BaseUnit kg="1" m="2" s="-3"/>
@@ -72,6 +75,9 @@
     </ScalarVariable>
     <ScalarVariable name="dust_concentration" valueReference="5" description="Fiber dust mass concentration in the exhaust (paper: 120-180 mg/m3)" causality="input" variability="continuous">
       <Real unit="kg/m3" min="0" max="0.01" start="0.00015"/>
+    </ScalarVariable>
+    <ScalarVariable name="gas_humidity_ratio" valueReference="6" description="Exhaust water vapour per dry air (dryer exhaust 0.1-0.35); used when condensation is on" causality="input" variability="continuous">
+      <Real unit="kg/kg" min="0" max="1" start="0.12"/>
     </ScalarVariable>
     <ScalarVariable name="deposited_mass" valueReference="100" description="Total fiber deposit in the exchanger" causality="output" variability="continuous">
       <Real unit="kg" min="0"/>
@@ -130,6 +136,12 @@
     <ScalarVariable name="deposited_mass_front_row" valueReference="118" description="Deposit on the front (first) tube row; rows alike at fidelity 0" causality="output" variability="continuous">
       <Real unit="kg" min="0"/>
     </ScalarVariable>
+    <ScalarVariable name="latent_heat" valueReference="119" description="Latent part of recovered_heat from condensing exhaust vapour (condensation switch)" causality="output" variability="continuous">
+      <Real unit="W" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="condensate_rate" valueReference="120" description="Water condensed from the exhaust on the evaporator (condensation switch)" causality="output" variability="continuous">
+      <Real unit="kg/s" min="0"/>
+    </ScalarVariable>
     <ScalarVariable name="fidelity" valueReference="200" description="Fidelity level (MODEL.md 9): 0 lumped, 1 zonal, 2 resolved" causality="parameter" variability="fixed">
       <Integer min="0" max="2" start="0"/>
     </ScalarVariable>
@@ -150,6 +162,15 @@
     </ScalarVariable>
     <ScalarVariable name="deposit_removal" valueReference="400" description="Scene switch: Kern-Seaton removal of the deposit by wall shear (off: deposits only grow)" causality="parameter" variability="fixed">
       <Boolean start="true"/>
+    </ScalarVariable>
+    <ScalarVariable name="gravity_settling" valueReference="401" description="Scene switch: fibers settle onto the upward faces of horizontal fins (vertical heat pipes)" causality="parameter" variability="fixed">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="extended_tangential" valueReference="402" description="Scene switch: tangential criterion with drag and adhesion (paper eq. 9 in full)" causality="parameter" variability="fixed">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="condensation" valueReference="403" description="Scene switch: condensation of the humid exhaust on the evaporator (latent heat, enthalpy potential)" causality="parameter" variability="fixed">
+      <Boolean start="false"/>
     </ScalarVariable>
     <ScalarVariable name="particle_density" valueReference="300" description="Fiber density (paper Table 1)" causality="parameter" variability="fixed">
       <Real unit="kg/m3" min="100" max="1500" start="500"/>
@@ -241,7 +262,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="6"/>
       <Unknown index="7"/>
       <Unknown index="8"/>
       <Unknown index="9"/>
@@ -260,9 +280,11 @@
       <Unknown index="22"/>
       <Unknown index="23"/>
       <Unknown index="24"/>
+      <Unknown index="25"/>
+      <Unknown index="26"/>
+      <Unknown index="27"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="6"/>
       <Unknown index="7"/>
       <Unknown index="8"/>
       <Unknown index="9"/>
@@ -281,6 +303,9 @@
       <Unknown index="22"/>
       <Unknown index="23"/>
       <Unknown index="24"/>
+      <Unknown index="25"/>
+      <Unknown index="26"/>
+      <Unknown index="27"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>
