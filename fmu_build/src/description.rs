@@ -297,22 +297,23 @@ fn unknowns(indices: Vec<u32>) -> Vec<fmi2::Fmi2VariableDependency> {
         .collect()
 }
 
-/// The 1-based `ModelVariables` indices of the outputs.
-pub fn output_indices() -> Vec<u32> {
+/// The 1-based `ModelVariables` indices of the rows that satisfy `keep`.
+fn indices_where(keep: impl Fn(&Variable) -> bool) -> Vec<u32> {
     (1u32..)
         .zip(VARIABLES)
-        .filter(|(_, v)| v.causality == Causality::Output)
+        .filter(|(_, v)| keep(v))
         .map(|(i, _)| i)
         .collect()
 }
 
+/// The 1-based `ModelVariables` indices of the outputs.
+pub fn output_indices() -> Vec<u32> {
+    indices_where(|v| v.causality == Causality::Output)
+}
+
 /// The 1-based indices of the initial unknowns: outputs with initial calculated.
 pub fn initial_unknown_indices() -> Vec<u32> {
-    (1u32..)
-        .zip(VARIABLES)
-        .filter(|(_, v)| v.causality == Causality::Output && v.initial() == Initial::Calculated)
-        .map(|(i, _)| i)
-        .collect()
+    indices_where(|v| v.causality == Causality::Output && v.initial() == Initial::Calculated)
 }
 
 /// The generation tool named in the XML.

@@ -1,10 +1,14 @@
 //! The committed modelDescription.xml is the one the variable table generates, and it reads back.
 
-use fmi_schema::fmi2::{Causality, Fmi2ModelDescription};
+use fmi_schema::fmi2::{Causality, Fmi2ModelDescription, Fmi2VariableDependency};
 use fmu_build::description::{self, Element, ModelDescription};
 use fmu_build::{package, xml};
 use fouling_heat_exchanger::variables::{self, VARIABLES};
 use hard_xml::XmlRead;
+
+fn indices(unknowns: &[Fmi2VariableDependency]) -> Vec<u32> {
+    unknowns.iter().map(|u| u.index).collect()
+}
 
 fn generated() -> String {
     package::model_description_text().expect("the table generates a model description")
@@ -42,13 +46,7 @@ fn fmi_schema_reads_it_back_with_every_variable_and_output() {
         assert_eq!(sv.name, row.name);
         assert_eq!(sv.value_reference, row.value_reference, "{}", row.name);
     }
-    let listed: Vec<u32> = md
-        .model_structure
-        .outputs
-        .unknowns
-        .iter()
-        .map(|u| u.index)
-        .collect();
+    let listed = indices(&md.model_structure.outputs.unknowns);
     for (index, sv) in (1u32..).zip(md.get_model_variables()) {
         let is_output = sv.causality == Causality::Output;
         assert_eq!(
@@ -58,14 +56,10 @@ fn fmi_schema_reads_it_back_with_every_variable_and_output() {
             sv.name
         );
     }
-    let initial: Vec<u32> = md
-        .model_structure
-        .initial_unknowns
-        .unknowns
-        .iter()
-        .map(|u| u.index)
-        .collect();
-    assert_eq!(initial, description::initial_unknown_indices());
+    assert_eq!(
+        indices(&md.model_structure.initial_unknowns.unknowns),
+        description::initial_unknown_indices()
+    );
     assert!(md.model_structure.derivatives.unknowns.is_empty());
 }
 
