@@ -1,6 +1,7 @@
-//! A raw host over the built cdylib: `fmi-sys`'s libloading bindings of the standard's headers load
-//! `libfouling_heat_exchanger.so` (found next to this test executable) and drive call sequences a
-//! safe wrapper would not allow: misuse, bad input, FMU states, logging, several instances.
+//! A raw host over the built cdylib: `fmi-sys`'s libloading bindings of the standard's headers
+//! load `libfouling_heat_exchanger.so` (built by cargo next to this test executable, in deps/)
+//! and drive call sequences a safe wrapper would not allow: misuse, bad input, FMU states,
+//! logging, several instances.
 //!
 //! The logger is a stand-in for a C host: it formats each message with `snprintf` (as hosts run
 //! `vsnprintf`) and records it with the environment pointer it was called with.

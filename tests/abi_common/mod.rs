@@ -4,12 +4,12 @@
 use fmi_sys::fmi2::Fmi2Binding;
 use std::path::PathBuf;
 
-/// The cdylib cargo built for this test run: target/<profile>/, the parent of the deps/ folder
-/// holding this test executable.
+/// The cdylib cargo built for this test run. Building the tests builds the library's cdylib too,
+/// into the deps/ folder that holds the test executable (it is copied up to target/<profile>/ only
+/// by `cargo build`, so a copy there may be stale).
 pub fn library_path() -> PathBuf {
     let exe = std::env::current_exe().expect("test executable path");
     exe.parent()
-        .and_then(|deps| deps.parent())
         .expect("target/<profile>/deps")
         .join("libfouling_heat_exchanger.so")
 }
