@@ -156,6 +156,8 @@ pub fn answer_status<T>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fmi2::call_state::Call;
+    use crate::fmi2::guard::{run, Status};
     use crate::fmi2::instance::tests::instance_with_log;
 
     fn stepping_instance() -> Instance {
@@ -205,6 +207,32 @@ mod tests {
         assert!(format!("{err:?}").contains("passes the stop time"));
         assert_eq!(instance.model, before);
         do_step(&mut instance, 0.0, 1.0).unwrap();
+    }
+
+    #[test]
+    fn a_step_the_model_refuses_is_rolled_back_and_discarded() {
+        // A model that was never initialized refuses to step: the one model error reachable here.
+        let (mut instance, log) = instance_with_log();
+        instance.state = CallState::StepComplete;
+        let before = instance.model.clone();
+        let status = run(&mut instance, Call::DoStep, |i| do_step(i, 0.0, 1.0));
+        assert_eq!(
+            (status, instance.state),
+            (Status::Discard, CallState::StepFailed)
+        );
+        assert_eq!(instance.model, before);
+        let (code, _, message) = log.borrow().last().cloned().unwrap();
+        assert_eq!(code, fmi2Discard);
+        assert!(message.contains("not initialized") && message.contains("asks to terminate"));
+        let mut flag = 0;
+        answer_status(&instance, fmi2Terminated, &mut flag, boolean_status).unwrap();
+        assert_eq!(flag, 1);
+        let status = run(&mut instance, Call::DoStep, |i| do_step(i, 0.0, 1.0));
+        assert_eq!(status, Status::Error, "no step after a failed one");
+        assert_eq!(
+            run(&mut instance, Call::Terminate, |_| Ok(Outcome::ok())),
+            Status::Ok
+        );
     }
 
     #[test]
