@@ -4,8 +4,9 @@
 //! variable table (`crate::variables`) and calls the methods below.
 
 use crate::physics::contact::ContactProperties;
-use crate::physics::deposit::kern_seaton_step;
+use crate::physics::deposit::{kern_seaton_advance, kern_seaton_factors};
 use crate::physics::exchanger::{BankGeometry, FinType};
+use crate::physics::fouling::MAX_ZONES;
 use crate::physics::fouling::{
     Conditions, ExchangerDesign, FoulingExchanger, HeatState, OperatingPoint, Resolution, Switches,
     CENTER, EDGE, ZONES,
@@ -384,21 +385,26 @@ impl Model {
         let exchanger = self.plan.as_ref().ok_or(ModelError::NotInitialized)?;
         let op = exchanger.operating_point(&self.conditions());
         let start = &self.zone_mass;
-        let mass_after = |dt: f64| -> Vec<f64> {
-            (0..start.len())
-                .map(|z| {
-                    kern_seaton_step(start[z], op.deposition_rate[z], op.removal_rate[z], dt)
-                        .min(exchanger.zone_capacity[z].max(start[z]))
-                })
-                .collect()
-        };
-        let middle = mass_after(0.5 * h);
-        let end = mass_after(h);
-        let heat_at = |m: &[f64]| exchanger.heat(&op, m).balance.heat_rate;
-        let energy = h / 6.0 * (heat_at(start) + 4.0 * heat_at(&middle) + heat_at(&end));
-        let final_state = exchanger.heat(&op, &end);
+        let zones = start.len();
+        let (mut middle, mut end) = ([0.0; MAX_ZONES], [0.0; MAX_ZONES]);
+        let half = kern_seaton_factors(op.removal_rate, 0.5 * h);
+        let whole = kern_seaton_factors(op.removal_rate, h);
+        for z in 0..zones {
+            let cap = exchanger.zone_capacity[z].max(start[z]);
+            let advance = |factors, dt| {
+                kern_seaton_advance(start[z], op.deposition_rate[z], dt, factors).min(cap)
+            };
+            middle[z] = advance(half, 0.5 * h);
+            end[z] = advance(whole, h);
+        }
+        let (middle, end) = (&middle[..zones], &end[..zones]);
+        let final_state = exchanger.heat(&op, end);
+        let energy = h / 6.0
+            * (exchanger.heat_rate(&op, start)
+                + 4.0 * exchanger.heat_rate(&op, middle)
+                + final_state.balance.heat_rate);
 
-        self.zone_mass = end;
+        self.zone_mass.copy_from_slice(end);
         self.time += h;
         self.outputs.recovered_energy += energy;
         let warning = self.newly_blocked_zone();

@@ -5,9 +5,30 @@
 /// m + ṁ_dep h for k → 0, stable for any h. `mass` kg, `deposition_rate` kg/s, `removal_rate` k in
 /// 1/s, `step` h in s; returns kg.
 pub fn kern_seaton_step(mass: f64, deposition_rate: f64, removal_rate: f64, step: f64) -> f64 {
+    kern_seaton_advance(
+        mass,
+        deposition_rate,
+        step,
+        kern_seaton_factors(removal_rate, step),
+    )
+}
+
+/// [`kern_seaton_step`] with its factors (from [`kern_seaton_factors`]) already computed.
+pub fn kern_seaton_advance(mass: f64, deposition_rate: f64, step: f64, factors: (f64, f64)) -> f64 {
+    let (decay, growth) = factors;
+    mass * decay + deposition_rate * step * growth
+}
+
+/// The two factors of [`kern_seaton_step`], (e^{−kh}, (1 − e^{−kh})/(kh)), shared by every zone with
+/// the same removal rate `removal_rate` k (1/s) over `step` h (s).
+pub fn kern_seaton_factors(removal_rate: f64, step: f64) -> (f64, f64) {
     let x = removal_rate * step;
-    let growth_factor = if x > 0.0 { -(-x).exp_m1() / x } else { 1.0 };
-    mass * (-x).exp() + deposition_rate * step * growth_factor
+    if x > 0.0 {
+        let decay_minus_one = (-x).exp_m1();
+        (1.0 + decay_minus_one, -decay_minus_one / x)
+    } else {
+        (1.0, 1.0)
+    }
 }
 
 /// Deposit thickness δ_f = m / (ρ_dep A) (MODEL.md §7). `mass` kg, `density` kg/m³, `area` m²; m.

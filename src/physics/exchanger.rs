@@ -90,12 +90,56 @@ impl BankGeometry {
     }
 }
 
+/// Geometry-only quantities of one side of the bank, computed once (MODEL.md §8), so the hot path
+/// of every step evaluates no geometric powers.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BankConstants {
+    /// Briggs–Young fin factor (s/l)^0.2 (s/t)^0.1134.
+    pub briggs_young_fin_factor: f64,
+    /// Schmidt parameter r_o φ of the square fin, m.
+    pub schmidt_length: f64,
+    /// Robinson–Briggs pitch factor 18.93 (S_T/D)^{−0.927} (S_T = S_L).
+    pub friction_pitch_factor: f64,
+    /// Fin area over total gas-side area.
+    pub fin_area_fraction: f64,
+    /// Total gas-side area of the side, m².
+    pub total_area: f64,
+    /// Face area of the duct, m².
+    pub face_area: f64,
+    /// Clean minimum free-flow area over face area.
+    pub clean_free_area_ratio: f64,
+}
+
+impl BankConstants {
+    /// The constants of `geometry` (MODEL.md §8: Briggs–Young, Schmidt, Robinson–Briggs).
+    pub fn of(geometry: &BankGeometry) -> Self {
+        let s = geometry.fin_gap();
+        let r_o = 0.5 * geometry.tube_diameter;
+        // Schmidt: r_e/r_o = 1.28 (M/r_o) √(β − 0.2), β = 1 for a square fin.
+        let radius_ratio = 1.28 * (0.5 * geometry.fin_side) / r_o * 0.8f64.sqrt();
+        let phi = (radius_ratio - 1.0) * (1.0 + 0.35 * radius_ratio.ln());
+        BankConstants {
+            briggs_young_fin_factor: (s / geometry.fin_height()).powf(0.2)
+                * (s / geometry.fin_thickness).powf(0.1134),
+            schmidt_length: r_o * phi,
+            friction_pitch_factor: 18.93
+                * (geometry.fin_side / geometry.tube_diameter).powf(-0.927),
+            fin_area_fraction: geometry.fin_area() / geometry.total_area(),
+            total_area: geometry.total_area(),
+            face_area: geometry.face_area(),
+            clean_free_area_ratio: geometry.free_area_ratio(0.0),
+        }
+    }
+}
+
 /// Briggs–Young film coefficient of individually finned tube banks (MODEL.md §8):
 /// Nu_D = 0.134 Re_D^0.681 Pr^{1/3} (s/l)^0.2 (s/t)^0.1134, Re_D on the maximum velocity and D.
 /// `max_velocity` m/s, gas properties SI; returns W/(m²·K). The H fin is scaled by
 /// `slot_heat_transfer_factor` (documented in the README: the slot restarts the boundary layer).
+#[allow(clippy::too_many_arguments)] // one argument per physical quantity of the correlation
 pub fn film_coefficient(
     geometry: &BankGeometry,
+    constants: &BankConstants,
     max_velocity: f64,
     density: f64,
     viscosity: f64,
@@ -108,12 +152,8 @@ pub fn film_coefficient(
     }
     let d = geometry.tube_diameter;
     let reynolds = density * max_velocity * d / viscosity;
-    let s = geometry.fin_gap();
-    let nusselt = 0.134
-        * reynolds.powf(0.681)
-        * prandtl.cbrt()
-        * (s / geometry.fin_height()).powf(0.2)
-        * (s / geometry.fin_thickness).powf(0.1134);
+    let nusselt =
+        0.134 * reynolds.powf(0.681) * prandtl.powf(1.0 / 3.0) * constants.briggs_young_fin_factor;
     let factor = match geometry.fin_type {
         FinType::Rectangular => 1.0,
         FinType::H => slot_heat_transfer_factor,
@@ -123,22 +163,20 @@ pub fn film_coefficient(
 
 /// Schmidt fin efficiency of a square fin on a round tube (MODEL.md §8): equivalent radius
 /// r_e/r_o = 1.28 (M/r_o) √(β − 0.2) with β = 1 for a square fin, φ = (r_e/r_o − 1)(1 + 0.35 ln(r_e/r_o)),
-/// η_f = tanh(m r_o φ)/(m r_o φ), m = √(2h/(k t)). `film_coefficient` W/(m²·K), `fin_conductivity`
-/// W/(m·K). The H fin uses the square fin's value (its halves keep the conduction paths).
+/// η_f = tanh(m r_o φ)/(m r_o φ), m = √(2h/(k t)); `schmidt_length` r_o φ from [`BankConstants`].
+/// `film_coefficient` W/(m²·K), `fin_conductivity` W/(m·K), `fin_thickness` m. The H fin uses the
+/// square fin's value (its halves keep the conduction paths).
 pub fn fin_efficiency(
-    geometry: &BankGeometry,
+    schmidt_length: f64,
+    fin_thickness: f64,
     film_coefficient: f64,
     fin_conductivity: f64,
 ) -> f64 {
     if film_coefficient <= 0.0 {
         return 1.0;
     }
-    let r_o = 0.5 * geometry.tube_diameter;
-    let half_pitch = 0.5 * geometry.fin_side;
-    let radius_ratio = 1.28 * half_pitch / r_o * 0.8f64.sqrt();
-    let phi = (radius_ratio - 1.0) * (1.0 + 0.35 * radius_ratio.ln());
-    let m = (2.0 * film_coefficient / (fin_conductivity * geometry.fin_thickness)).sqrt();
-    let x = m * r_o * phi;
+    let m = (2.0 * film_coefficient / (fin_conductivity * fin_thickness)).sqrt();
+    let x = m * schmidt_length;
     if x < 1e-8 {
         1.0
     } else {
@@ -242,9 +280,11 @@ pub fn heat_balance(
 
 /// Gas-side pressure drop of the bank (MODEL.md §8), Robinson–Briggs friction factor
 /// f = 18.93 Re_D^{−0.316} (S_T/D)^{−0.927} (S_T/S_L)^{0.515} with S_T = S_L = W, per row
-/// Δp = f ½ ρ V_max². `max_velocity` m/s; returns Pa.
+/// Δp = f ½ ρ V_max²; `friction_pitch_factor` 18.93 (S_T/D)^{−0.927} from [`BankConstants`].
+/// `max_velocity` m/s; returns Pa.
 pub fn pressure_drop(
     geometry: &BankGeometry,
+    friction_pitch_factor: f64,
     max_velocity: f64,
     density: f64,
     viscosity: f64,
@@ -253,8 +293,7 @@ pub fn pressure_drop(
         return 0.0;
     }
     let reynolds = density * max_velocity * geometry.tube_diameter / viscosity;
-    let pitch_ratio = geometry.fin_side / geometry.tube_diameter;
-    let friction = 18.93 * reynolds.powf(-0.316) * pitch_ratio.powf(-0.927);
+    let friction = friction_pitch_factor * reynolds.powf(-0.316);
     geometry.rows as f64 * friction * 0.5 * density * max_velocity * max_velocity
 }
 
@@ -341,9 +380,10 @@ mod tests {
     #[test]
     fn fin_efficiency_limits() {
         let g = bank(FinType::Rectangular);
-        assert_eq!(fin_efficiency(&g, 0.0, 45.0), 1.0);
-        let eta = fin_efficiency(&g, 50.0, 45.0);
+        let k = BankConstants::of(&g).schmidt_length;
+        assert_eq!(fin_efficiency(k, g.fin_thickness, 0.0, 45.0), 1.0);
+        let eta = fin_efficiency(k, g.fin_thickness, 50.0, 45.0);
         assert!(eta > 0.6 && eta < 1.0, "{eta}");
-        assert!(fin_efficiency(&g, 100.0, 45.0) < eta);
+        assert!(fin_efficiency(k, g.fin_thickness, 100.0, 45.0) < eta);
     }
 }

@@ -29,7 +29,8 @@ use super::deposit::{
 };
 use super::exchanger::{
     counterflow_effectiveness, film_coefficient, fin_efficiency, heat_balance, pressure_drop,
-    row_effectiveness, side_effectiveness, surface_efficiency, BankGeometry, FinType, HeatBalance,
+    row_effectiveness, side_effectiveness, surface_efficiency, BankConstants, BankGeometry,
+    FinType, HeatBalance,
 };
 use super::gas::{GasProperties, AIR_GAS_CONSTANT};
 use super::impaction::{
@@ -127,9 +128,11 @@ pub struct Conditions {
 pub struct OperatingPoint {
     /// Deposition rate per stored zone (row-major, [`ZONES`] per stored row), kg/s. With rows
     /// alike the single stored row carries the whole exchanger.
-    pub deposition_rate: Vec<f64>,
+    pub deposition_rate: [f64; MAX_ZONES],
+    /// Number of stored zones in use.
+    pub zones: usize,
     /// Kern–Seaton removal rate B τ_w per stored zone, 1/s.
-    pub removal_rate: Vec<f64>,
+    pub removal_rate: f64,
     /// Sticking fraction on the central windward zone of the front row, mass-weighted.
     pub sticking_fraction: f64,
     /// Collision efficiency on a pipe, mass-weighted over the size classes.
@@ -187,6 +190,10 @@ pub struct FoulingExchanger {
     pub zone_area: [f64; ZONES],
     /// Deposit mass per zone of one stored row at which its fin gap is closed, kg.
     pub zone_capacity: Vec<f64>,
+    /// The exhaust side with its constants.
+    pub evaporator: Side,
+    /// The fresh-air side with its constants.
+    pub condenser: Side,
 }
 
 impl FoulingExchanger {
@@ -247,6 +254,8 @@ impl FoulingExchanger {
             classes,
             zone_area,
             zone_capacity,
+            evaporator: Side::of(design.evaporator),
+            condenser: Side::of(design.condenser),
         })
     }
 
@@ -271,7 +280,8 @@ impl FoulingExchanger {
             FinType::H => geo.fin_side - geo.slot_width,
         };
         let edge_share = geo.fin_thickness * edge_width / frontal;
-        let dust_flow = c.dust_concentration * u * geo.face_area();
+        let face_area = self.evaporator.constants.face_area;
+        let dust_flow = c.dust_concentration * u * face_area;
 
         // Per stored row and zone, dust caught (kg/s); per class the dust is depleted row by row.
         let stored_rows = if self.resolution.resolve_rows {
@@ -279,7 +289,7 @@ impl FoulingExchanger {
         } else {
             1
         };
-        let mut deposition_rate = vec![0.0; stored_rows * ZONES];
+        let mut deposition_rate = [0.0; MAX_ZONES];
         let (mut sticking, mut efficiency, mut impact_velocity) = (0.0, 0.0, 0.0);
         for class in &self.classes {
             let impacts = ImpactModel::new(self, class, &gas, u);
@@ -316,21 +326,23 @@ impl FoulingExchanger {
         }
 
         let removal = if self.switches.deposit_removal {
-            let max_velocity = u / geo.free_area_ratio(0.0);
+            let max_velocity = u / self.evaporator.constants.clean_free_area_ratio;
             d.removal_coefficient
                 * wall_shear_stress(gas.density, max_velocity, gas.viscosity, geo.fin_side)
         } else {
             0.0
         };
-        let gas_film_coefficient = side_film_coefficient(d, geo, &gas, u);
-        let cold_geo = &d.condenser;
-        let cold_film = side_film_coefficient(d, cold_geo, &cold, c.cold_velocity);
-        let hot_capacity = gas.density * u * geo.face_area() * gas.heat_capacity;
-        let cold_capacity =
-            cold.density * c.cold_velocity * cold_geo.face_area() * cold.heat_capacity;
+        let gas_film_coefficient = side_film_coefficient(d, &self.evaporator, &gas, u);
+        let cold_film = side_film_coefficient(d, &self.condenser, &cold, c.cold_velocity);
+        let hot_capacity = gas.density * u * face_area * gas.heat_capacity;
+        let cold_capacity = cold.density
+            * c.cold_velocity
+            * self.condenser.constants.face_area
+            * cold.heat_capacity;
         OperatingPoint {
-            removal_rate: vec![removal; deposition_rate.len()],
+            removal_rate: removal,
             deposition_rate,
+            zones: stored_rows * ZONES,
             sticking_fraction: sticking,
             collision_efficiency: efficiency,
             impact_velocity,
@@ -339,14 +351,16 @@ impl FoulingExchanger {
             gas_temperature: c.gas_temperature,
             cold_temperature: c.cold_temperature,
             humidity_ratio: c.humidity_ratio,
-            dry_air_flow: {
+            dry_air_flow: if self.switches.condensation {
                 let vapour = vapour_partial_pressure(c.humidity_ratio, d.pressure).min(d.pressure);
-                (d.pressure - vapour) / (AIR_GAS_CONSTANT * c.gas_temperature) * u * geo.face_area()
+                (d.pressure - vapour) / (AIR_GAS_CONSTANT * c.gas_temperature) * u * face_area
+            } else {
+                0.0
             },
             gas_film_coefficient,
             condenser_effectiveness: side_effectiveness(side_row_ntu(
                 d,
-                cold_geo,
+                &self.condenser,
                 cold_film,
                 cold_capacity,
             )),
@@ -358,6 +372,37 @@ impl FoulingExchanger {
     /// Heat balance, fouling resistance, thickness and pressure drop with `zone_mass` (kg per
     /// stored zone) on the gas side (MODEL.md §7–8).
     pub fn heat(&self, op: &OperatingPoint, zone_mass: &[f64]) -> HeatState {
+        let d = &self.design;
+        let geo = &d.evaporator;
+        let (balance, latent, fouling_resistance, center_thickness) = self.balance(op, zone_mass);
+        let total_area: f64 = self.zone_area.iter().sum::<f64>() * geo.rows as f64;
+        let mean_thickness =
+            deposit_thickness(zone_mass.iter().sum(), d.deposit_density, total_area);
+        let max_velocity = op.gas_velocity / geo.free_area_ratio(mean_thickness);
+        HeatState {
+            balance,
+            fouling_resistance,
+            center_thickness,
+            pressure_drop: pressure_drop(
+                geo,
+                self.evaporator.constants.friction_pitch_factor,
+                max_velocity,
+                op.gas.density,
+                op.gas.viscosity,
+            ),
+            latent_heat_rate: latent.heat_rate,
+            condensate_rate: latent.condensate_rate,
+        }
+    }
+
+    /// The heat rate alone at `zone_mass` (kg per stored zone), W: what the energy integral needs.
+    pub fn heat_rate(&self, op: &OperatingPoint, zone_mass: &[f64]) -> f64 {
+        self.balance(op, zone_mass).0.heat_rate
+    }
+
+    /// Heat balance, latent part, area-mean fouling resistance (m²·K/W) and the largest central
+    /// deposit thickness (m) at `zone_mass`.
+    fn balance(&self, op: &OperatingPoint, zone_mass: &[f64]) -> (HeatBalance, Latent, f64, f64) {
         let d = &self.design;
         let geo = &d.evaporator;
         let rows = geo.rows;
@@ -373,13 +418,12 @@ impl FoulingExchanger {
         let (mut mean_resistance, mut center_thickness) = (0.0, 0.0f64);
         for (row, row_mass) in zone_mass.chunks_exact(ZONES).enumerate() {
             let (mut resistance_sum, mut film_sum) = (0.0, 0.0);
-            for z in 0..ZONES {
-                let mass = row_mass[z] * per_row_share;
-                let t = deposit_thickness(mass, d.deposit_density, self.zone_area[z])
+            for (z, (&mass, &area)) in row_mass.iter().zip(&self.zone_area).enumerate() {
+                let t = deposit_thickness(mass * per_row_share, d.deposit_density, area)
                     .clamp(0.0, half_gap);
                 let r = fouling_resistance(t, d.deposit_conductivity);
-                resistance_sum += self.zone_area[z] * r;
-                film_sum += self.zone_area[z] * fouled_film_coefficient(op.gas_film_coefficient, r);
+                resistance_sum += area * r;
+                film_sum += area * fouled_film_coefficient(op.gas_film_coefficient, r);
                 if z == CENTER {
                     center_thickness = center_thickness.max(t);
                 }
@@ -397,20 +441,7 @@ impl FoulingExchanger {
         } else {
             (self.dry_rows(op, &films[..rows]), Latent::default())
         };
-        let mean_thickness = deposit_thickness(
-            zone_mass.iter().sum(),
-            d.deposit_density,
-            row_area * rows as f64,
-        );
-        let max_velocity = op.gas_velocity / geo.free_area_ratio(mean_thickness);
-        HeatState {
-            balance,
-            fouling_resistance: mean_resistance,
-            center_thickness,
-            pressure_drop: pressure_drop(geo, max_velocity, op.gas.density, op.gas.viscosity),
-            latent_heat_rate: latent.heat_rate,
-            condensate_rate: latent.condensate_rate,
-        }
+        (balance, latent, mean_resistance, center_thickness)
     }
 
     /// Sensible heat balance with the gas-side film coefficient `films` (W/(m²·K)) of each row:
@@ -420,7 +451,8 @@ impl FoulingExchanger {
         let geo = &d.evaporator;
         let row_resistance = d.heat_pipe_resistance / geo.tubes_per_row as f64;
         let row_e0 = |film: f64| {
-            let evaporator = side_effectiveness(side_row_ntu(d, geo, film, op.hot_capacity));
+            let evaporator =
+                side_effectiveness(side_row_ntu(d, &self.evaporator, film, op.hot_capacity));
             row_effectiveness(
                 evaporator,
                 op.condenser_effectiveness,
@@ -478,7 +510,7 @@ impl FoulingExchanger {
         }
         let ntu: Vec<f64> = films
             .iter()
-            .map(|&f| side_row_ntu(d, geo, f, moist_capacity))
+            .map(|&f| side_row_ntu(d, &self.evaporator, f, moist_capacity))
             .collect();
         let mut cold_inlet = vec![op.cold_temperature; rows];
         let mut heat = vec![0.0; rows];
@@ -549,6 +581,8 @@ struct Latent {
 
 /// Largest number of rows the row system handles (the variable table's maximum of `tube_rows`).
 pub const MAX_ROWS: usize = 20;
+/// Largest number of stored deposit zones.
+pub const MAX_ZONES: usize = MAX_ROWS * ZONES;
 
 /// Σ_{r<n} (1 − f)^r = (1 − (1 − f)^n)/f: the dust-weighted number of rows when each row catches the
 /// fraction `per_row` of what reaches it, evaluated without cancellation.
@@ -563,13 +597,14 @@ fn rows_in_series(per_row: f64, rows: usize) -> f64 {
 /// Clean film coefficient of one side at face velocity `velocity` (m/s), W/(m²·K) (MODEL.md §8).
 fn side_film_coefficient(
     d: &ExchangerDesign,
-    geo: &BankGeometry,
+    side: &Side,
     gas: &GasProperties,
     velocity: f64,
 ) -> f64 {
-    let max_velocity = velocity / geo.free_area_ratio(0.0);
+    let max_velocity = velocity / side.constants.clean_free_area_ratio;
     film_coefficient(
-        geo,
+        &side.geometry,
+        &side.constants,
         max_velocity,
         gas.density,
         gas.viscosity,
@@ -582,16 +617,35 @@ fn side_film_coefficient(
 /// Number of transfer units of one row on one stream, NTU = η_o h A_row / C, with the fin
 /// efficiency taken at the (possibly fouled) film coefficient `film` (W/(m²·K)), `capacity` in W/K
 /// (MODEL.md §8). Zero when the stream does not flow.
-fn side_row_ntu(d: &ExchangerDesign, geo: &BankGeometry, film: f64, capacity: f64) -> f64 {
+fn side_row_ntu(d: &ExchangerDesign, side: &Side, film: f64, capacity: f64) -> f64 {
     if capacity <= 0.0 || film <= 0.0 {
         return 0.0;
     }
-    let total_area = geo.total_area();
-    let eta_o = surface_efficiency(
-        geo.fin_area() / total_area,
-        fin_efficiency(geo, film, d.fin_conductivity),
+    let k = &side.constants;
+    let fin = fin_efficiency(
+        k.schmidt_length,
+        side.geometry.fin_thickness,
+        film,
+        d.fin_conductivity,
     );
-    eta_o * film * (total_area / geo.rows as f64) / capacity
+    let eta_o = surface_efficiency(k.fin_area_fraction, fin);
+    eta_o * film * (k.total_area / side.geometry.rows as f64) / capacity
+}
+
+/// One side of the bank with its geometry-only constants.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Side {
+    pub geometry: BankGeometry,
+    pub constants: BankConstants,
+}
+
+impl Side {
+    fn of(geometry: BankGeometry) -> Self {
+        Side {
+            geometry,
+            constants: BankConstants::of(&geometry),
+        }
+    }
 }
 
 /// Receiving area per zone of the whole evaporator, m² (see the module's zone closures).
@@ -753,7 +807,7 @@ fn settled_fraction(
     }
     let dv = class.particle.equivalent_diameter();
     let v_s = settling_velocity(class.particle.density, dv, gas.density, gas.viscosity);
-    let max_velocity = velocity / geo.free_area_ratio(0.0);
+    let max_velocity = velocity / ex.evaporator.constants.clean_free_area_ratio;
     let reaching = (v_s * geo.fin_side / (max_velocity * geo.fin_gap())).min(1.0);
     let shear = wall_shear_stress(gas.density, max_velocity, gas.viscosity, geo.fin_side);
     let near_wall_speed = shear * dv / (2.0 * gas.viscosity);

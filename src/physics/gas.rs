@@ -17,7 +17,8 @@ pub fn air_viscosity(temperature: f64) -> f64 {
     const MU0: f64 = 1.716e-5;
     const T0: f64 = 273.15;
     const S: f64 = 110.4;
-    MU0 * (temperature / T0).powf(1.5) * (T0 + S) / (temperature + S)
+    let ratio = temperature / T0;
+    MU0 * ratio * ratio.sqrt() * (T0 + S) / (temperature + S)
 }
 
 /// Thermal conductivity of air by Sutherland's form (MODEL.md §5): k₀ = 0.0241 W/(m·K) at 273.15 K,
@@ -26,7 +27,8 @@ pub fn air_conductivity(temperature: f64) -> f64 {
     const K0: f64 = 0.0241;
     const T0: f64 = 273.15;
     const S: f64 = 194.0;
-    K0 * (temperature / T0).powf(1.5) * (T0 + S) / (temperature + S)
+    let ratio = temperature / T0;
+    K0 * ratio * ratio.sqrt() * (T0 + S) / (temperature + S)
 }
 
 /// Isobaric specific heat of dry air (MODEL.md §5), a quadratic fit to tabulated values

@@ -35,7 +35,8 @@ pub fn particle_reynolds(
 /// closed form cancels.
 pub fn drag_correction(reynolds: f64) -> f64 {
     let re = reynolds.max(0.0);
-    let cube_root = re.cbrt();
+    // glibc pow is several times cheaper than the soft cbrt on this hot path.
+    let cube_root = re.powf(1.0 / 3.0);
     if cube_root < 0.1 {
         let r23 = cube_root * cube_root;
         let r43 = r23 * r23;
@@ -65,17 +66,24 @@ pub fn collision_efficiency(effective_stokes: f64) -> f64 {
 /// radii upstream; 0 when the particle does not reach the wall. Used to build the table of
 /// [`impact_speed_ratio`] and to test it.
 pub fn integrate_impact_speed_ratio(effective_stokes: f64) -> f64 {
-    if effective_stokes <= CRITICAL_STOKES {
+    integrate_stagnation_line(effective_stokes, 0.02)
+}
+
+/// RK4 along the stagnation line with the step limited to `resolution` times the particle
+/// relaxation time and times the time to cover the local distance to the wall (which sets the gas
+/// velocity gradient); the crossing of the wall is interpolated linearly.
+fn integrate_stagnation_line(stk: f64, resolution: f64) -> f64 {
+    if stk <= CRITICAL_STOKES {
         return 0.0;
     }
-    let stk = effective_stokes;
     // State: distance ξ from the tube axis in radii, particle speed v towards the tube in U.
     let rhs = |xi: f64, v: f64| (-v, ((1.0 - 1.0 / (xi * xi)) - v) / stk);
-    let mut xi = 50.0;
-    let mut v = 1.0 - 1.0 / (xi * xi);
-    let dt = 0.01 * stk.min(1.0);
-    let max_steps = (400.0 / dt) as usize;
-    for _ in 0..max_steps {
+    let mut xi: f64 = 50.0;
+    let mut v: f64 = 1.0 - 1.0 / (xi * xi);
+    let mut time = 0.0;
+    while time < 2000.0 {
+        let gap_time = (xi - 1.0 + 1e-3) / v.max(1e-3);
+        let dt = resolution * stk.min(gap_time);
         let (a1, b1) = rhs(xi, v);
         let (a2, b2) = rhs(xi + 0.5 * dt * a1, v + 0.5 * dt * b1);
         let (a3, b3) = rhs(xi + 0.5 * dt * a2, v + 0.5 * dt * b2);
@@ -88,6 +96,11 @@ pub fn integrate_impact_speed_ratio(effective_stokes: f64) -> f64 {
         }
         xi = xi_next;
         v = v_next;
+        time += dt;
+        if v < 1e-10 {
+            // Stopped short of the wall (Stk_eff just above 1/8): the impact speed is nil.
+            return 0.0;
+        }
     }
     0.0
 }
@@ -228,6 +241,15 @@ mod tests {
                 integrate_impact_speed_ratio(stk),
                 epsilon = 2e-3
             );
+        }
+    }
+
+    #[test]
+    fn stagnation_line_integration_is_converged() {
+        for stk in [0.13, 0.2, 0.5, 1.0, 3.0, 10.0, 100.0, 1e4] {
+            let default = integrate_impact_speed_ratio(stk);
+            let fine = integrate_stagnation_line(stk, 0.002);
+            assert_relative_eq!(default, fine, epsilon = 2e-5);
         }
     }
 

@@ -9,3 +9,4 @@ pub mod impaction;
 pub mod moist_air;
 pub mod particle;
 pub mod rows;
+pub mod trajectory;

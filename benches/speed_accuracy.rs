@@ -1,0 +1,320 @@
+//! The measured speed–accuracy trade (issue "Fidelity levels 1 and 2 ..."): for each fidelity level
+//! and resolution, on two fixed scenarios (the paper's 5-h experiment and a 24-h varying exhaust
+//! profile), the cost per communication step, per simulated day, the initialization time, the peak
+//! heap per instance, and the relative error of deposited mass and recovered energy against the
+//! level-2 reference at its finest resolution.
+//!
+//! Run: `cargo bench --bench speed_accuracy` (writes out/speed_accuracy.csv and prints the table;
+//! `scripts/bench.sh` also draws out/speed_accuracy.png).
+
+use fouling_heat_exchanger::Model;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+/// Counts live and peak heap bytes, so memory per instance is measured, not guessed.
+struct CountingAllocator;
+
+static LIVE: AtomicUsize = AtomicUsize::new(0);
+static PEAK: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards every call to the system allocator unchanged; only counts bytes.
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        // SAFETY: same contract as the caller's.
+        let ptr = unsafe { System.alloc(layout) };
+        if !ptr.is_null() {
+            let live = LIVE.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
+            PEAK.fetch_max(live, Ordering::Relaxed);
+        }
+        ptr
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) };
+        LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: CountingAllocator = CountingAllocator;
+
+/// Inputs at one time of a scenario.
+#[derive(Clone, Copy)]
+struct Inputs {
+    velocity: f64,
+    temperature: f64,
+    dust: f64,
+}
+
+/// A fixed scenario: duration, communication step and the input profile.
+struct Scenario {
+    name: &'static str,
+    duration: f64,
+    step: f64,
+    inputs: fn(f64) -> Inputs,
+}
+
+/// The paper's experiment (§4.2): 3 m/s, 80 °C, 150 mg/m³ for 5 h.
+fn paper_experiment(_t: f64) -> Inputs {
+    Inputs {
+        velocity: 3.0,
+        temperature: 353.15,
+        dust: 150e-6,
+    }
+}
+
+/// Linear interpolation in a (time h, value) table.
+fn profile(points: &[(f64, f64)], hour: f64) -> f64 {
+    let i = points
+        .iter()
+        .rposition(|p| p.0 <= hour)
+        .unwrap_or(0)
+        .min(points.len() - 2);
+    let (a, b) = (points[i], points[i + 1]);
+    let f = ((hour - a.0) / (b.0 - a.0)).clamp(0.0, 1.0);
+    a.1 + f * (b.1 - a.1)
+}
+
+/// A 24-h MDF dryer exhaust: start-up, production with a product change, a stop and a restart.
+fn varying_day(t: f64) -> Inputs {
+    let hour = t / 3600.0;
+    let velocity = profile(
+        &[
+            (0.0, 0.3),
+            (2.0, 3.5),
+            (10.0, 3.5),
+            (10.5, 0.3),
+            (11.5, 0.3),
+            (12.5, 3.2),
+            (18.0, 3.2),
+            (18.5, 2.6),
+            (24.0, 2.6),
+        ],
+        hour,
+    ) + 0.2 * (hour * 1.7).sin();
+    let temperature = 273.15
+        + profile(
+            &[
+                (0.0, 30.0),
+                (2.0, 85.0),
+                (10.0, 85.0),
+                (10.5, 45.0),
+                (12.5, 82.0),
+                (18.0, 82.0),
+                (18.5, 76.0),
+                (24.0, 76.0),
+            ],
+            hour,
+        );
+    let dust = 1e-6
+        * profile(
+            &[
+                (0.0, 20.0),
+                (2.0, 150.0),
+                (10.0, 160.0),
+                (10.5, 10.0),
+                (12.5, 150.0),
+                (24.0, 140.0),
+            ],
+            hour,
+        );
+    Inputs {
+        velocity: velocity.max(0.0),
+        temperature,
+        dust,
+    }
+}
+
+/// One fidelity configuration.
+#[derive(Clone, Copy)]
+struct Config {
+    label: &'static str,
+    fidelity: i32,
+    size_bins: i32,
+    angular_zones: i32,
+    trajectories: i32,
+}
+
+const fn config(
+    label: &'static str,
+    fidelity: i32,
+    size_bins: i32,
+    angular_zones: i32,
+    trajectories: i32,
+) -> Config {
+    Config {
+        label,
+        fidelity,
+        size_bins,
+        angular_zones,
+        trajectories,
+    }
+}
+
+const CONFIGS: &[Config] = &[
+    config("L0", 0, 1, 1, 0),
+    config("L1 b1 z1", 1, 1, 1, 0),
+    config("L1 b2 z2", 1, 2, 2, 0),
+    config("L1 b4 z4", 1, 4, 4, 0),
+    config("L1 b8 z4 (default)", 1, 8, 4, 0),
+    config("L1 b16 z8", 1, 16, 8, 0),
+    config("L1 b32 z16", 1, 32, 16, 0),
+];
+
+/// A model of this configuration, initialized at t = 0.
+fn build(c: &Config) -> Model {
+    let mut m = Model::new();
+    m.params.fidelity = c.fidelity;
+    m.params.size_bins = c.size_bins;
+    m.params.angular_zones = c.angular_zones;
+    m.initialize(0.0)
+        .expect("benchmark configuration initializes");
+    m
+}
+
+/// Runs a scenario and returns (deposited mass kg, recovered energy J).
+fn simulate(model: &mut Model, s: &Scenario) -> (f64, f64) {
+    let steps = (s.duration / s.step).round() as usize;
+    for k in 0..steps {
+        let inputs = (s.inputs)(k as f64 * s.step);
+        model.inputs.gas_velocity = inputs.velocity;
+        model.inputs.gas_temperature = inputs.temperature;
+        model.inputs.dust_concentration = inputs.dust;
+        model.mark_inputs_changed();
+        model.step(s.step).expect("benchmark step succeeds");
+    }
+    (model.outputs.deposited_mass, model.outputs.recovered_energy)
+}
+
+struct Measurement {
+    init_seconds: f64,
+    ns_per_step: f64,
+    peak_bytes: usize,
+    results: Vec<(f64, f64)>,
+}
+
+fn measure(c: &Config, scenarios: &[Scenario]) -> Measurement {
+    // Peak heap of one instance over its whole life (process-wide tables warmed beforehand).
+    let before = LIVE.load(Ordering::Relaxed);
+    PEAK.store(before, Ordering::Relaxed);
+    let start = Instant::now();
+    let mut model = build(c);
+    let init_seconds = start.elapsed().as_secs_f64();
+    let results: Vec<(f64, f64)> = scenarios
+        .iter()
+        .map(|s| simulate(&mut build(c), s))
+        .collect();
+    simulate(&mut model, &scenarios[0]);
+    let peak_bytes = PEAK.load(Ordering::Relaxed) - before;
+    drop(model);
+
+    // Step cost: the whole set of scenarios repeated until 0.3 s have passed, best of 3.
+    let steps_per_pass: usize = scenarios
+        .iter()
+        .map(|s| (s.duration / s.step).round() as usize)
+        .sum();
+    let mut best = f64::INFINITY;
+    for _ in 0..3 {
+        let mut models: Vec<Model> = scenarios.iter().map(|_| build(c)).collect();
+        let mut passes = 0usize;
+        let t0 = Instant::now();
+        while t0.elapsed().as_secs_f64() < 0.3 || passes == 0 {
+            for (m, s) in models.iter_mut().zip(scenarios) {
+                std::hint::black_box(simulate(m, s));
+            }
+            passes += 1;
+        }
+        best = best.min(t0.elapsed().as_secs_f64() * 1e9 / (passes * steps_per_pass) as f64);
+    }
+    Measurement {
+        init_seconds,
+        ns_per_step: best,
+        peak_bytes,
+        results,
+    }
+}
+
+fn main() {
+    let scenarios = [
+        Scenario {
+            name: "paper 5 h",
+            duration: 5.0 * 3600.0,
+            step: 60.0,
+            inputs: paper_experiment,
+        },
+        Scenario {
+            name: "varying 24 h",
+            duration: 86_400.0,
+            step: 60.0,
+            inputs: varying_day,
+        },
+    ];
+    // Warm process-wide tables so they are not counted against the first instance.
+    simulate(&mut build(&CONFIGS[0]), &scenarios[0]);
+
+    let reference_config = *CONFIGS.last().expect("configurations");
+    let reference = measure(&reference_config, &scenarios);
+    let mut rows = Vec::new();
+    for c in CONFIGS {
+        let m = measure(c, &scenarios);
+        rows.push((c, m));
+    }
+    let steps_per_day = 86_400.0 / 60.0;
+    let mut csv = String::from(
+        "config,fidelity,size_bins,angular_zones,trajectories,init_s,ns_per_step,s_per_simulated_day,peak_bytes,\
+         err_mass_paper,err_energy_paper,err_mass_day,err_energy_day\n",
+    );
+    println!(
+        "| configuration | init (ms) | ns / doStep | s / simulated day | peak heap / instance (KiB) | \
+         err mass 5 h | err energy 5 h | err mass 24 h | err energy 24 h |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for (c, m) in &rows {
+        let err = |i: usize, j: usize| {
+            let (r, v) = if j == 0 {
+                (reference.results[i].0, m.results[i].0)
+            } else {
+                (reference.results[i].1, m.results[i].1)
+            };
+            ((v - r) / r).abs()
+        };
+        let per_day = m.ns_per_step * 1e-9 * steps_per_day;
+        csv.push_str(&format!(
+            "{},{},{},{},{},{:.6e},{:.1},{:.6e},{},{:.6e},{:.6e},{:.6e},{:.6e}\n",
+            c.label,
+            c.fidelity,
+            c.size_bins,
+            c.angular_zones,
+            c.trajectories,
+            m.init_seconds,
+            m.ns_per_step,
+            per_day,
+            m.peak_bytes,
+            err(0, 0),
+            err(0, 1),
+            err(1, 0),
+            err(1, 1)
+        ));
+        println!(
+            "| {} | {:.3} | {:.0} | {:.2e} | {:.1} | {:.2e} | {:.2e} | {:.2e} | {:.2e} |",
+            c.label,
+            m.init_seconds * 1e3,
+            m.ns_per_step,
+            per_day,
+            m.peak_bytes as f64 / 1024.0,
+            err(0, 0),
+            err(0, 1),
+            err(1, 0),
+            err(1, 1)
+        );
+    }
+    let out = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("out");
+    std::fs::create_dir_all(&out).expect("create out/");
+    std::fs::write(out.join("speed_accuracy.csv"), csv).expect("write out/speed_accuracy.csv");
+    println!(
+        "\nreference: {} ; wrote out/speed_accuracy.csv",
+        reference_config.label
+    );
+}
