@@ -377,7 +377,7 @@ impl Model {
     /// The deposit follows the exact Kern–Seaton solution over the step (MODEL.md §7), capped at the
     /// blocked gap; the recovered energy integrates the heat rate over the step with Simpson's rule
     /// on the exact deposit trajectory, so any step size is stable and the 5-h experiment in one
-    /// step agrees with fine steps.
+    /// step agrees with fine steps. Transactional: on error the model is left exactly as it was.
     pub fn step(&mut self, h: f64) -> Result<Option<ModelWarning>, ModelError> {
         if !(h.is_finite() && h > 0.0) {
             return Err(ModelError::InvalidStepSize(h));

@@ -30,18 +30,15 @@ pub fn time_tolerance(t: f64, h: f64) -> f64 {
 /// true, so a host can end the simulation there with valid outputs.
 pub fn do_step(instance: &mut Instance, current: f64, h: f64) -> CallResult {
     check_step(instance, current, h)?;
-    let before = instance.model.clone();
+    // `Model::step` is transactional (an error leaves the model untouched), so no copy is kept.
     match instance.model.step(h) {
         Ok(None) => Ok(Outcome::ok()),
         Ok(Some(warning)) => Ok(Outcome::warning(warning.to_string())),
-        Err(error) => {
-            instance.model = before;
-            Ok(Outcome::discard(format!(
-                "the step from t = {current} s over {h} s failed: {error}; the FMU stays at \
+        Err(error) => Ok(Outcome::discard(format!(
+            "the step from t = {current} s over {h} s failed: {error}; the FMU stays at \
                  t = {current} s and asks to terminate"
-            ))
-            .then_enter(CallState::StepFailed))
-        }
+        ))
+        .then_enter(CallState::StepFailed)),
     }
 }
 
