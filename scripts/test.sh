@@ -29,6 +29,9 @@ echo "== FMU build (fails when modelDescription/modelDescription.xml is stale)"
 cargo run --release -p fmu_build -- --check
 
 echo "== cargo test"
+# The ABI host tests load target/debug/libfouling_heat_exchanger.so; `cargo test` builds the
+# library only as an rlib for them, so build the cdylib first (a no-op when it is current).
+cargo build --lib -p fouling_heat_exchanger
 cargo test --workspace
 
 echo "== pytest"

@@ -104,7 +104,7 @@ pub fn index_html() -> String {
          body {{ font-family: sans-serif; margin: 2em; max-width: 75em; }}\n\
          table {{ border-collapse: collapse; }}\n\
          th, td {{ border: 1px solid #bbb; padding: 0.25em 0.5em; text-align: left; vertical-align: top; }}\n\
-         th {{ background: #eee; }}\n code {{ white-space: nowrap; }}\n\
+         th {{ background: #eee; }}\ncode {{ white-space: nowrap; }}\n\
          </style>\n</head>\n<body>\n<h1>{id}</h1>\n<p>{desc}.</p>\n",
         id = MODEL_IDENTIFIER,
         desc = escape_html(MODEL_DESCRIPTION),
