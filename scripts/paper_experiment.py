@@ -18,7 +18,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from fmpy import simulate_fmu  # noqa: E402
+from fmpy import read_model_description, simulate_fmu  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 INPUTS = {
@@ -45,9 +45,19 @@ RECORDED = [
 ]
 
 
-def run(fmu: Path, fin_type: int) -> np.ndarray:
-    dtype = [("time", np.float64)] + [(name, np.float64) for name in INPUTS]
-    signal = np.array([(t, *INPUTS.values()) for t in (0.0, STOP_TIME)], dtype=dtype)
+def all_inputs(fmu: Path) -> dict:
+    """The experiment's inputs, and every other input of the FMU at its start value."""
+    md = read_model_description(str(fmu))
+    values = {v.name: float(v.start) for v in md.modelVariables if v.causality == "input"}
+    missing = set(INPUTS) - set(values)
+    if missing:
+        raise SystemExit(f"the FMU has no input(s) {sorted(missing)}")
+    return values | INPUTS
+
+
+def run(fmu: Path, fin_type: int, inputs: dict) -> np.ndarray:
+    dtype = [("time", np.float64)] + [(name, np.float64) for name in inputs]
+    signal = np.array([(t, *inputs.values()) for t in (0.0, STOP_TIME)], dtype=dtype)
     return simulate_fmu(
         str(fmu),
         start_time=0.0,
@@ -139,7 +149,11 @@ def main(argv=None) -> int:
         print(f"{args.fmu} is missing: run `cargo run --release -p fmu_build` first", file=sys.stderr)
         return 1
     args.out.mkdir(parents=True, exist_ok=True)
-    results = {fin: run(args.fmu, fin) for fin in FINS}
+    inputs = all_inputs(args.fmu)
+    others = {k: v for k, v in inputs.items() if k not in INPUTS}
+    if others:
+        print("other inputs at their start values: " + ", ".join(f"{k} = {v:g}" for k, v in others.items()))
+    results = {fin: run(args.fmu, fin, inputs) for fin in FINS}
     print_table({fin: summary(r) for fin, r in results.items()})
     write_csv(args.out / "paper_experiment.csv", results)
     plot(args.out / "paper_experiment.png", results)
