@@ -12,6 +12,7 @@ use crate::physics::fouling::{
     CENTER, EDGE, ZONES,
 };
 use crate::physics::particle::SizeDistribution;
+use crate::physics::trajectory::TrajectorySettings;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -24,6 +25,8 @@ pub struct Parameters {
     pub tubes_per_row: i32,
     pub size_bins: i32,
     pub angular_zones: i32,
+    pub trajectory_count: i32,
+    pub trajectory_tolerance: f64,
     pub deposit_removal: bool,
     pub gravity_settling: bool,
     pub extended_tangential: bool,
@@ -203,16 +206,6 @@ impl Model {
         model
     }
 
-    /// Rejects values the model cannot run with although they are inside the declared range.
-    pub fn check_supported(name: &str, value: f64) -> Result<(), String> {
-        if name == "fidelity" && value > 1.0 {
-            return Err(format!(
-                "fidelity = {value} is not implemented yet: levels 0 (lumped) and 1 (zonal) are available"
-            ));
-        }
-        Ok(())
-    }
-
     /// Whether [`Model::initialize`] has succeeded.
     pub fn is_initialized(&self) -> bool {
         self.plan.is_some()
@@ -306,8 +299,6 @@ impl Model {
                 "start time {start_time} s is not finite"
             )));
         }
-        Self::check_supported("fidelity", f64::from(self.params.fidelity))
-            .map_err(ModelError::InvalidParameters)?;
         let exchanger = self
             .build_exchanger()
             .map_err(ModelError::InvalidParameters)?;
@@ -335,11 +326,22 @@ impl Model {
                 size_bins: None,
                 angular_zones: None,
                 resolve_rows: false,
+                trajectories: None,
             },
             1 => Resolution {
                 size_bins: Some(count("size_bins", p.size_bins)?),
                 angular_zones: Some(count("angular_zones", p.angular_zones)?),
                 resolve_rows: true,
+                trajectories: None,
+            },
+            2 => Resolution {
+                size_bins: Some(count("size_bins", p.size_bins)?),
+                angular_zones: None,
+                resolve_rows: true,
+                trajectories: Some(TrajectorySettings {
+                    offsets: count("trajectory_count", p.trajectory_count)?,
+                    tolerance: p.trajectory_tolerance,
+                }),
             },
             other => return Err(format!("fidelity = {other} is not available")),
         })
@@ -357,7 +359,12 @@ impl Model {
 
     fn build_exchanger(&self) -> Result<FoulingExchanger, String> {
         let design = self.design().map_err(|e| e.to_string())?;
-        FoulingExchanger::new(design, self.resolution()?, self.switches())
+        FoulingExchanger::new(
+            design,
+            self.resolution()?,
+            self.switches(),
+            self.inputs.gas_temperature,
+        )
     }
 
     fn conditions(&self) -> Conditions {
@@ -500,8 +507,17 @@ impl Model {
             )));
         }
         if let Some(plan) = &self.plan {
-            let rebuilt = self.build_exchanger().map_err(ModelError::InvalidState)?;
-            if &rebuilt != plan {
+            // The trajectory maps are not rebuilt (costly; the bytes are checksummed): the rest of
+            // the derived exchanger must be what the parameters give.
+            let consistent = plan.design == self.design()?
+                && Ok(plan.resolution) == self.resolution()
+                && plan.switches == self.switches()
+                && plan.classes.len() == plan.resolution.size_bins.unwrap_or(1)
+                && plan
+                    .classes
+                    .iter()
+                    .all(|c| c.families.is_some() == plan.resolution.trajectories.is_some());
+            if !consistent {
                 return Err(ModelError::InvalidState(
                     "derived exchanger does not match the parameters".into(),
                 ));

@@ -302,7 +302,9 @@ pub static VARIABLES: &[Variable] = &[
     integer!(204, "size_bins", params.size_bins, start 8, min 1, max 64,
         "Size classes of the fiber distribution (fidelity >= 1)"),
     integer!(205, "angular_zones", params.angular_zones, start 4, min 1, max 64,
-        "Angular quadrature bands of the impact map on each pipe front (fidelity >= 1)"),
+        "Angular quadrature bands of the impact map on each pipe front (fidelity 1)"),
+    integer!(206, "trajectory_count", params.trajectory_count, start 16, min 2, max 64,
+        "Particle trajectories per Stokes grid point of the resolved impact maps (fidelity 2)"),
     // ---- scene switches ------------------------------------------------------------------------
     switch!(400, "deposit_removal", params.deposit_removal, start true,
         "Scene switch: Kern-Seaton removal of the deposit by wall shear (off: deposits only grow)"),
@@ -366,6 +368,8 @@ pub static VARIABLES: &[Variable] = &[
         start 101325.0, min 50000.0, max 200000.0, "Absolute pressure of both gas streams"),
     real!(330, "slot_heat_transfer_factor", Parameter, Fixed, params.slot_heat_transfer_factor, None,
         start 1.1, min 0.5, max 2.0, "H-fin gas-side film coefficient relative to the plate fin's (fin_type 2; slot edges restart the boundary layer)"),
+    real!(331, "trajectory_tolerance", Parameter, Fixed, params.trajectory_tolerance, None,
+        start 1.0e-6, min 1.0e-10, max 1.0e-3, "Relative tolerance of the adaptive trajectory integrator (fidelity 2)"),
     // ---- real parameters: deposit --------------------------------------------------------------
     real!(340, "deposit_density", Parameter, Fixed, params.deposit_density, Some("kg/m3"),
         start 150.0, min 10.0, max 1500.0, "Bulk density of the fiber deposit mat (MODEL.md 7)"),
@@ -432,8 +436,9 @@ pub fn guid() -> String {
     )
 }
 
-/// Checks a value the host wants to set: finite, within the declared bounds, and supported by the
-/// model (see [`Model::check_supported`]). The message names the variable, the value and the bounds.
+/// Checks a value the host wants to set: finite and within the declared bounds. The message names
+/// the variable, the value and the bounds. (Consistency between parameters is checked by
+/// [`Model::initialize`].)
 pub fn check_value(variable: &Variable, value: f64) -> Result<(), String> {
     if !value.is_finite() {
         return Err(format!(
@@ -449,7 +454,7 @@ pub fn check_value(variable: &Variable, value: f64) -> Result<(), String> {
             variable.name
         ));
     }
-    Model::check_supported(variable.name, value)
+    Ok(())
 }
 
 #[cfg(test)]

@@ -43,6 +43,9 @@ use super::moist_air::{
 };
 use super::particle::{Particle, SizeDistribution};
 use super::rows::solve_counterflow_rows;
+use super::trajectory::{
+    ImpactFamily, TrajectorySettings, DEFAULT_GRID_POINTS, DEFAULT_STOKES_MAX, DEFAULT_STOKES_MIN,
+};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -90,6 +93,8 @@ pub struct Resolution {
     pub angular_zones: Option<usize>,
     /// Per-row deposits and the row system; `false` = rows alike with the closed-form ε_n.
     pub resolve_rows: bool,
+    /// Resolved impact maps from particle trajectories (level 2); `None` = the ballistic map.
+    pub trajectories: Option<TrajectorySettings>,
 }
 
 /// Scene switches ("model only what a scene requires"); each off costs nothing.
@@ -174,6 +179,48 @@ pub struct SizeClass {
     pub particle: Particle,
     pub criteria: Criteria,
     pub mass_fraction: f64,
+    /// Trajectory impact maps (level 2 only).
+    pub families: Option<ClassFamilies>,
+}
+
+/// Trajectory impact maps of one size class, tabulated over the Stokes number (level 2,
+/// MODEL.md §9).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ClassFamilies {
+    /// On the pipe (diameter D): collision efficiency, and the impact map of rectangular fins.
+    pub pipe: ImpactFamily,
+    /// On the slot width b (H fins): the impact map of the slot's through-flow.
+    pub slot: Option<ImpactFamily>,
+    /// On the fin leading edge (diameter t).
+    pub edge: ImpactFamily,
+}
+
+impl ClassFamilies {
+    /// Builds the maps of `particle` at the gas density `gas_density` (kg/m³) that fixes
+    /// Re_p/Stk = 9 ρ_g D/(ρ_p d_v) per collector.
+    fn build(
+        particle: &Particle,
+        geo: &BankGeometry,
+        gas_density: f64,
+        settings: &TrajectorySettings,
+    ) -> Self {
+        let family = |collector: f64| {
+            let ratio =
+                9.0 * gas_density * collector / (particle.density * particle.equivalent_diameter());
+            ImpactFamily::build(
+                ratio,
+                settings,
+                DEFAULT_STOKES_MIN,
+                DEFAULT_STOKES_MAX,
+                DEFAULT_GRID_POINTS,
+            )
+        };
+        ClassFamilies {
+            pipe: family(geo.tube_diameter),
+            slot: (geo.fin_type == FinType::H).then(|| family(geo.slot_width)),
+            edge: family(geo.fin_thickness),
+        }
+    }
 }
 
 /// The exchanger at one resolution: design plus what follows from it alone.
@@ -198,10 +245,13 @@ pub struct FoulingExchanger {
 
 impl FoulingExchanger {
     /// Checks the design's geometry and derives size classes, criteria and zone areas.
+    /// At level 2 the trajectory maps are built for the gas density at `reference_gas_temperature`
+    /// (K), the exhaust temperature at initialization.
     pub fn new(
         design: ExchangerDesign,
         resolution: Resolution,
         switches: Switches,
+        reference_gas_temperature: f64,
     ) -> Result<Self, String> {
         check_geometry(&design)?;
         if design.sizes.size_min > design.sizes.size_max {
@@ -216,15 +266,30 @@ impl FoulingExchanger {
                 aspect_ratio: design.aspect_ratio,
                 density: design.particle_density,
             };
+            let families = resolution.trajectories.map(|settings| {
+                let gas = GasProperties::of_air(reference_gas_temperature, design.pressure);
+                ClassFamilies::build(&particle, &design.evaporator, gas.density, &settings)
+            });
             SizeClass {
                 particle,
                 criteria: design.contact.criteria(&particle),
                 mass_fraction,
+                families,
             }
         };
-        let mean_class = class(design.sizes.mass_mean_size(), 1.0);
+        let mean_particle = Particle {
+            size: design.sizes.mass_mean_size(),
+            aspect_ratio: design.aspect_ratio,
+            density: design.particle_density,
+        };
+        let mean_class = SizeClass {
+            particle: mean_particle,
+            criteria: design.contact.criteria(&mean_particle),
+            mass_fraction: 1.0,
+            families: None,
+        };
         let classes = match resolution.size_bins {
-            None => vec![mean_class.clone()],
+            None => vec![class(design.sizes.mass_mean_size(), 1.0)],
             Some(bins) => design
                 .sizes
                 .classes(bins)
@@ -703,6 +768,9 @@ struct Impact {
 struct ImpactModel {
     /// Effective Stokes number times the collector diameter, Stk_eff·D, m.
     stokes_length: f64,
+    /// Stokes number (Stokes drag) times the collector diameter, Stk·D, m (level 2: the
+    /// trajectories carry their own Reynolds correction).
+    stokes_per_length: f64,
     velocity: f64,
     spread: f64,
     gas: GasProperties,
@@ -712,10 +780,12 @@ impl ImpactModel {
     fn new(ex: &FoulingExchanger, class: &SizeClass, gas: &GasProperties, velocity: f64) -> Self {
         let dv = class.particle.equivalent_diameter();
         let re = particle_reynolds(gas.density, velocity, dv, gas.viscosity);
-        let stokes_length = drag_correction(re)
-            * stokes_number(class.particle.density, dv, velocity, gas.viscosity, 1.0);
+        let stokes_per_length =
+            stokes_number(class.particle.density, dv, velocity, gas.viscosity, 1.0);
+        let stokes_length = drag_correction(re) * stokes_per_length;
         ImpactModel {
             stokes_length,
+            stokes_per_length,
             velocity,
             spread: ex.design.turbulence_intensity * velocity,
             gas: *gas,
@@ -757,12 +827,114 @@ impl ImpactModel {
             FinType::Rectangular => geo.tube_diameter,
             FinType::H => geo.slot_width,
         };
-        self.on(ex, class, geo.tube_diameter, deceleration)
+        match &class.families {
+            Some(f) => {
+                let map = f
+                    .slot
+                    .as_ref()
+                    .map_or((&f.pipe, geo.tube_diameter), |s| (s, deceleration));
+                self.resolved(ex, class, (&f.pipe, geo.tube_diameter), map)
+            }
+            None => self.on(ex, class, geo.tube_diameter, deceleration),
+        }
     }
 
     fn edge(&self, ex: &FoulingExchanger, class: &SizeClass) -> Impact {
         let t = ex.design.evaporator.fin_thickness;
-        self.on(ex, class, t, t)
+        match &class.families {
+            Some(f) => self.resolved(ex, class, (&f.edge, t), (&f.edge, t)),
+            None => self.on(ex, class, t, t),
+        }
+    }
+
+    /// Level 2 (MODEL.md §5, §9): collision efficiency from the `capture` family and the impact
+    /// angle θ(s) and speed V(s) from the `map` family (each with its collector diameter, m) at the
+    /// current Stokes numbers. The sticking window is s < s_θ where θ(s_θ) = θ_cri (θ interpolated
+    /// linearly between the trajectory samples, θ(0) = 0 head-on), and
+    /// S = (1/η) ∫₀^{min(s_θ, η)} P(V cos θ < V_cri) ds by a 4-point Gauss rule, V spread by
+    /// turbulence as at the other levels.
+    fn resolved(
+        &self,
+        ex: &FoulingExchanger,
+        class: &SizeClass,
+        capture: (&ImpactFamily, f64),
+        map: (&ImpactFamily, f64),
+    ) -> Impact {
+        let efficiency = capture
+            .0
+            .collision_efficiency(self.stokes_per_length / capture.1);
+        let mut samples = [(0.0, 0.0, 0.0); MAX_SAMPLES];
+        let mut n = 0;
+        map.0
+            .for_each_sample(self.stokes_per_length / map.1, |offset, _, impact| {
+                if n < MAX_SAMPLES {
+                    samples[n] = (offset, impact.impact_angle(), impact.speed());
+                    n += 1;
+                }
+            });
+        if efficiency <= 0.0 || n == 0 {
+            return Impact {
+                efficiency: 0.0,
+                impact_speed: 0.0,
+                sticking: 0.0,
+            };
+        }
+        let samples = &samples[..n];
+        let impact_speed = self.velocity * samples[0].2;
+        let criteria = if ex.switches.extended_tangential {
+            extended_criteria(ex, class, &self.gas, self.velocity, impact_speed)
+        } else {
+            class.criteria
+        };
+        // Offsets are in units of the map's collector; the window is measured on the map.
+        let map_efficiency = samples.iter().map(|s| s.0).fold(0.0, f64::max).max(1e-300);
+        let at = |s: f64| -> (f64, f64) {
+            let i = samples.iter().position(|p| p.0 >= s).unwrap_or(n - 1);
+            if i == 0 {
+                // Between the head-on line and the first sample: θ grows linearly from 0.
+                let f = (s / samples[0].0.max(1e-300)).min(1.0);
+                return (f * samples[0].1, samples[0].2);
+            }
+            let (a, b) = (samples[i - 1], samples[i]);
+            let f = ((s - a.0) / (b.0 - a.0).max(1e-300)).clamp(0.0, 1.0);
+            (a.1 + f * (b.1 - a.1), a.2 + f * (b.2 - a.2))
+        };
+        let theta_cri = criteria.critical_angle;
+        let window = {
+            let first_beyond = samples.iter().position(|p| p.1 >= theta_cri);
+            match first_beyond {
+                None => map_efficiency,
+                Some(0) => samples[0].0 * theta_cri / samples[0].1.max(1e-300),
+                Some(i) => {
+                    let (a, b) = (samples[i - 1], samples[i]);
+                    a.0 + (theta_cri - a.1) / (b.1 - a.1).max(1e-300) * (b.0 - a.0)
+                }
+            }
+        }
+        .min(map_efficiency);
+        let probability = |s: f64| {
+            let (theta, speed) = at(s);
+            let normal_limit = criteria.critical_velocity / theta.cos().max(1e-12);
+            if self.spread > 0.0 {
+                normal_cdf((normal_limit - self.velocity * speed) / self.spread)
+            } else if self.velocity * speed < normal_limit {
+                1.0
+            } else {
+                0.0
+            }
+        };
+        let integral: f64 = window
+            * GAUSS4
+                .iter()
+                .map(|&(x, w)| w * probability(x * window))
+                .sum::<f64>();
+        // The window fraction of the map applies to the capture band of the pipe.
+        let sticking = (integral / map_efficiency).clamp(0.0, 1.0);
+        Impact {
+            efficiency,
+            impact_speed,
+            sticking,
+        }
     }
 }
 
@@ -824,6 +996,9 @@ fn settled_fraction(
     };
     reaching * staying
 }
+
+/// Largest number of trajectory samples per Stokes grid point the level-2 sticking reads.
+const MAX_SAMPLES: usize = 64;
 
 /// Gauss–Legendre nodes and weights on [0, 1], four points (level 0).
 const GAUSS4: [(f64, f64); 4] = [

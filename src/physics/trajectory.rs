@@ -38,7 +38,7 @@ use serde::{Deserialize, Serialize};
 const CRITICAL_STOKES: f64 = super::impaction::CRITICAL_STOKES;
 
 /// Settings of the resolved level (MODEL.md §9, level 2).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrajectorySettings {
     /// Trajectories per Stokes grid point (≥ 2; raised to 2 if smaller): Gauss–Legendre nodes on
     /// the hitting offsets [0, η] (dimensionless count).
@@ -711,12 +711,12 @@ impl ImpactFamily {
         }
     }
 
-    /// Calls `f(weight, &impact)` for each sample of the impact map at `stokes` (MODEL.md §5, §9
+    /// Calls `f(offset, weight, &impact)` for each sample of the impact map at `stokes` (MODEL.md §5, §9
     /// level 2): sample j is interpolated linearly in ln Stk between the two neighbouring grid
     /// points (weight, φ, V_n, V_t each), where it is the trajectory at the same fraction of that
-    /// point's own η. The weights (dimensionless) sum to [`Self::collision_efficiency`]`(stokes)`,
+    /// point's own η, in ascending offset s = y₀/R. The weights (dimensionless) sum to [`Self::collision_efficiency`]`(stokes)`,
     /// so Σ w·g(impact) ≈ ∫_0^η g ds. Makes no call where η = 0. Does not allocate.
-    pub fn for_each_sample(&self, stokes: f64, mut f: impl FnMut(f64, &Impact)) {
+    pub fn for_each_sample(&self, stokes: f64, mut f: impl FnMut(f64, f64, &Impact)) {
         let Some(b) = self.bracket(stokes) else {
             return;
         };
@@ -724,9 +724,9 @@ impl ImpactFamily {
         let left = b.left.map(|i| self.grid_samples(i));
         let t = b.t;
         for (j, r) in right.iter().enumerate() {
-            let (lw, li) = match left {
-                Some(l) => (l[j].weight, l[j].impact),
-                None => (0.0, Impact::CREEPING),
+            let (ls, lw, li) = match left {
+                Some(l) => (l[j].offset, l[j].weight, l[j].impact),
+                None => (0.0, 0.0, Impact::CREEPING),
             };
             let mix = |a: f64, c: f64| (1.0 - t) * a + t * c;
             let impact = Impact {
@@ -734,7 +734,7 @@ impl ImpactFamily {
                 normal_speed: mix(li.normal_speed, r.impact.normal_speed),
                 tangential_speed: mix(li.tangential_speed, r.impact.tangential_speed),
             };
-            f(mix(lw, r.weight), &impact);
+            f(mix(ls, r.offset), mix(lw, r.weight), &impact);
         }
     }
 }
@@ -1070,7 +1070,7 @@ mod tests {
             let nodes = gauss_legendre_unit(DEFAULT_OFFSETS);
             let mut j = 0;
             let mut local: f64 = 0.0;
-            family.for_each_sample(stk, |_, impact| {
+            family.for_each_sample(stk, |_, _, impact| {
                 if let Some(exact) = integrate_trajectory(stk, re, nodes[j].0 * direct, TOL) {
                     let d = (exact.speed() - impact.speed())
                         .abs()
@@ -1099,7 +1099,7 @@ mod tests {
             let stk = 0.1 * 1.06f64.powi(k);
             let mut sum = 0.0;
             let mut count = 0;
-            family.for_each_sample(stk, |w, impact| {
+            family.for_each_sample(stk, |_, w, impact| {
                 assert!(w >= 0.0);
                 assert!(impact.normal_speed >= 0.0 && impact.tangential_speed >= 0.0);
                 sum += w;
@@ -1115,7 +1115,7 @@ mod tests {
         // Below 1/8 and NaN: nothing; above the grid: the last grid point.
         assert_eq!(family.collision_efficiency(0.1), 0.0);
         assert_eq!(family.collision_efficiency(f64::NAN), 0.0);
-        family.for_each_sample(0.12, |_, _| panic!("no samples below 1/8"));
+        family.for_each_sample(0.12, |_, _, _| panic!("no samples below 1/8"));
         let last = *family.grid_efficiencies().last().unwrap();
         assert_eq!(family.collision_efficiency(1e6), last);
         // Continuous and non-decreasing in Stk across the whole grid, including the ramp from 1/8.
@@ -1136,7 +1136,7 @@ mod tests {
         for (i, &stk) in grid.iter().enumerate() {
             let stored = family.grid_samples(i).to_vec();
             let mut j = 0;
-            family.for_each_sample(stk, |w, impact| {
+            family.for_each_sample(stk, |_, w, impact| {
                 assert!((w - stored[j].weight).abs() <= 1e-12);
                 assert!((impact.normal_speed - stored[j].impact.normal_speed).abs() <= 1e-12);
                 assert!((impact.position_angle - stored[j].impact.position_angle).abs() <= 1e-12);
