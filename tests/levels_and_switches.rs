@@ -233,3 +233,53 @@ fn condensation_adds_latent_heat_and_off_or_dry_is_the_sensible_model() {
         assert!(latent.windows(2).all(|w| w[1] > w[0]), "{latent:?}");
     }
 }
+
+/// The deposit after the 5-h experiment in one step, at fidelity 2 with this resolution.
+fn resolved_deposit(bins: i32, trajectories: i32, fin_type: i32) -> Model {
+    let mut m = model_with(|m| {
+        m.params.fidelity = 2;
+        m.params.size_bins = bins;
+        m.params.trajectory_count = trajectories;
+        m.params.fin_type = fin_type;
+    });
+    run(&mut m, FIVE_HOURS, FIVE_HOURS);
+    m
+}
+
+#[test]
+fn resolved_level_agrees_with_the_closed_forms_and_keeps_the_papers_findings() {
+    let clean = model_with(|m| m.params.fidelity = 2);
+    let lumped = model_with(|_| {});
+    assert_relative_eq!(
+        clean.outputs.recovered_heat,
+        lumped.outputs.recovered_heat,
+        max_relative = 1e-12
+    );
+    // Trajectory efficiency vs Israel-Rosner (levels 0/1): the fit is within 0.035 from Stk 1 on.
+    assert_relative_eq!(
+        clean.outputs.collision_efficiency,
+        lumped.outputs.collision_efficiency,
+        epsilon = 0.035
+    );
+    let rectangular = resolved_deposit(8, 16, 1);
+    let h_fin = resolved_deposit(8, 16, 2);
+    let o = &rectangular.outputs;
+    assert!(o.deposited_mass > 0.0);
+    assert!(o.deposited_mass_center > 10.0 * o.deposited_mass_edge);
+    assert!(h_fin.outputs.deposited_mass < 0.5 * o.deposited_mass);
+    assert!(
+        o.deposited_mass_front_row > o.deposited_mass / f64::from(rectangular.params.tube_rows)
+    );
+}
+
+#[test]
+fn resolved_error_falls_as_resolution_rises() {
+    let reference = resolved_deposit(24, 24, 1).outputs.deposited_mass;
+    let errors: Vec<f64> = [(1, 8), (3, 8), (8, 12)]
+        .iter()
+        .map(|&(b, t)| {
+            ((resolved_deposit(b, t, 1).outputs.deposited_mass - reference) / reference).abs()
+        })
+        .collect();
+    assert!(errors.windows(2).all(|w| w[1] < w[0]), "{errors:?}");
+}
