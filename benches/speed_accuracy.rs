@@ -161,6 +161,10 @@ const CONFIGS: &[Config] = &[
     config("L1 b8 z4 (default)", 1, 8, 4, 0),
     config("L1 b16 z8", 1, 16, 8, 0),
     config("L1 b32 z16", 1, 32, 16, 0),
+    config("L2 b4 t8", 2, 4, 1, 8),
+    config("L2 b8 t16 (default)", 2, 8, 1, 16),
+    config("L2 b16 t24", 2, 16, 1, 24),
+    config("L2 b32 t32 (reference)", 2, 32, 1, 32),
 ];
 
 /// A model of this configuration, initialized at t = 0.
@@ -169,6 +173,9 @@ fn build(c: &Config) -> Model {
     m.params.fidelity = c.fidelity;
     m.params.size_bins = c.size_bins;
     m.params.angular_zones = c.angular_zones;
+    if c.trajectories > 0 {
+        m.params.trajectory_count = c.trajectories;
+    }
     m.initialize(0.0)
         .expect("benchmark configuration initializes");
     m
@@ -196,19 +203,22 @@ struct Measurement {
 }
 
 fn measure(c: &Config, scenarios: &[Scenario]) -> Measurement {
-    // Peak heap of one instance over its whole life (process-wide tables warmed beforehand).
+    // Peak heap of one instance over its life: initialization and the first scenario
+    // (process-wide tables warmed beforehand).
     let before = LIVE.load(Ordering::Relaxed);
     PEAK.store(before, Ordering::Relaxed);
     let start = Instant::now();
-    let mut model = build(c);
+    let initialized = build(c);
     let init_seconds = start.elapsed().as_secs_f64();
-    let results: Vec<(f64, f64)> = scenarios
-        .iter()
-        .map(|s| simulate(&mut build(c), s))
-        .collect();
-    simulate(&mut model, &scenarios[0]);
-    let peak_bytes = PEAK.load(Ordering::Relaxed) - before;
-    drop(model);
+    let mut first = initialized.clone();
+    let mut results = vec![simulate(&mut first, &scenarios[0])];
+    drop(first);
+    let peak_bytes = PEAK.load(Ordering::Relaxed) - before - heap_of(&initialized);
+    results.extend(
+        scenarios[1..]
+            .iter()
+            .map(|s| simulate(&mut initialized.clone(), s)),
+    );
 
     // Step cost: the whole set of scenarios repeated until 0.3 s have passed, best of 3.
     let steps_per_pass: usize = scenarios
@@ -217,7 +227,7 @@ fn measure(c: &Config, scenarios: &[Scenario]) -> Measurement {
         .sum();
     let mut best = f64::INFINITY;
     for _ in 0..3 {
-        let mut models: Vec<Model> = scenarios.iter().map(|_| build(c)).collect();
+        let mut models: Vec<Model> = scenarios.iter().map(|_| initialized.clone()).collect();
         let mut passes = 0usize;
         let t0 = Instant::now();
         while t0.elapsed().as_secs_f64() < 0.3 || passes == 0 {
@@ -234,6 +244,16 @@ fn measure(c: &Config, scenarios: &[Scenario]) -> Measurement {
         peak_bytes,
         results,
     }
+}
+
+/// Heap held by a clone of `model` (measured by cloning it), so the peak of the measured instance
+/// is not counted twice while its initialized template is alive.
+fn heap_of(model: &Model) -> usize {
+    let before = LIVE.load(Ordering::Relaxed);
+    let copy = model.clone();
+    let held = LIVE.load(Ordering::Relaxed) - before;
+    drop(copy);
+    held
 }
 
 fn main() {
@@ -254,13 +274,14 @@ fn main() {
     // Warm process-wide tables so they are not counted against the first instance.
     simulate(&mut build(&CONFIGS[0]), &scenarios[0]);
 
-    let reference_config = *CONFIGS.last().expect("configurations");
-    let reference = measure(&reference_config, &scenarios);
     let mut rows = Vec::new();
     for c in CONFIGS {
-        let m = measure(c, &scenarios);
-        rows.push((c, m));
+        eprintln!("measuring {}", c.label);
+        rows.push((c, measure(c, &scenarios)));
     }
+    let (reference_config, reference) = rows.last().expect("configurations");
+    let reference_results = reference.results.clone();
+    let reference_config = **reference_config;
     let steps_per_day = 86_400.0 / 60.0;
     let mut csv = String::from(
         "config,fidelity,size_bins,angular_zones,trajectories,init_s,ns_per_step,s_per_simulated_day,peak_bytes,\
@@ -274,9 +295,9 @@ fn main() {
     for (c, m) in &rows {
         let err = |i: usize, j: usize| {
             let (r, v) = if j == 0 {
-                (reference.results[i].0, m.results[i].0)
+                (reference_results[i].0, m.results[i].0)
             } else {
-                (reference.results[i].1, m.results[i].1)
+                (reference_results[i].1, m.results[i].1)
             };
             ((v - r) / r).abs()
         };
@@ -313,8 +334,10 @@ fn main() {
     let out = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("out");
     std::fs::create_dir_all(&out).expect("create out/");
     std::fs::write(out.join("speed_accuracy.csv"), csv).expect("write out/speed_accuracy.csv");
+    let names: Vec<&str> = scenarios.iter().map(|s| s.name).collect();
     println!(
-        "\nreference: {} ; wrote out/speed_accuracy.csv",
+        "\nscenarios: {} (60-s steps); reference: {}; wrote out/speed_accuracy.csv",
+        names.join(", "),
         reference_config.label
     );
 }
