@@ -222,3 +222,32 @@ fn restored_state_is_checked_against_its_parameters() {
     tampered.params.fin_pitch = 0.01;
     assert!(tampered.check_restored().is_err());
 }
+
+#[test]
+fn defaults_are_calibrated_to_the_papers_experiment() {
+    // README "Calibration": turbulence_intensity 0.15 (MODEL.md suggests 0.1, which leaves
+    // ~20 mg after 5 h: no visible deposit). With 0.15 the rectangular fin collects about a
+    // gram in 5 h, almost all of it on the central windward zone, and the H fin a third of it.
+    let defaults = Model::new();
+    assert_eq!(defaults.params.turbulence_intensity, 0.15);
+    assert_eq!(defaults.params.separation_adhesion_energy, 0.5);
+    assert_eq!(defaults.params.approach_adhesion_energy, 0.05);
+    let mut rectangular = model_with(|_| {});
+    let mut h_fin = model_with(|m| m.params.fin_type = 2);
+    run(&mut rectangular, FIVE_HOURS, 60.0);
+    run(&mut h_fin, FIVE_HOURS, 60.0);
+    let deposit = rectangular.outputs.deposited_mass;
+    assert!(
+        (0.5e-3..5e-3).contains(&deposit),
+        "5-h deposit {deposit} kg"
+    );
+    assert!(rectangular.outputs.deposited_mass_center > 0.9 * deposit);
+    let ratio = h_fin.outputs.deposited_mass / deposit;
+    assert!((0.1..0.5).contains(&ratio), "H / rectangular = {ratio}");
+    let mut calm = model_with(|m| m.params.turbulence_intensity = 0.1);
+    run(&mut calm, FIVE_HOURS, 60.0);
+    assert!(
+        calm.outputs.deposited_mass < 0.05e-3,
+        "MODEL.md's 0.1 leaves no visible deposit"
+    );
+}
