@@ -1,0 +1,50 @@
+"""Draws out/speed_accuracy.png from out/speed_accuracy.csv (written by the speed_accuracy bench):
+relative error of deposited mass and recovered energy against the cost per simulated day, log-log,
+one marker per fidelity level and resolution."""
+
+import csv
+import pathlib
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+OUT = pathlib.Path(__file__).resolve().parent.parent / "out"
+FLOOR = 1e-9  # the reference itself has error 0; draw it at the floor so log axes can show it
+
+
+def main() -> int:
+    rows = list(csv.DictReader((OUT / "speed_accuracy.csv").open()))
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), sharex=True)
+    markers = {"0": "o", "1": "s", "2": "^"}
+    for ax, (column, title) in zip(
+        axes,
+        [("err_mass_day", "deposited mass, 24-h varying exhaust"),
+         ("err_energy_day", "recovered energy, 24-h varying exhaust")],
+    ):
+        for level in ("0", "1", "2"):
+            pts = [r for r in rows if r["fidelity"] == level]
+            if not pts:
+                continue
+            x = [float(r["s_per_simulated_day"]) for r in pts]
+            y = [max(float(r[column]), FLOOR) for r in pts]
+            ax.loglog(x, y, marker=markers[level], linestyle="-", label=f"level {level}")
+            for r, xi, yi in zip(pts, x, y):
+                ax.annotate(r["config"].replace(" (default)", "*").replace(" (reference)", " ref"),
+                            (xi, yi), fontsize=7, xytext=(3, 3), textcoords="offset points")
+        ax.set_title(title)
+        ax.set_xlabel("cost: CPU seconds per simulated day (60-s steps)")
+        ax.set_ylabel("relative error vs level-2 reference")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend()
+    fig.suptitle("FoulingHeatExchanger: speed-accuracy trade (cargo bench --bench speed_accuracy)")
+    fig.tight_layout()
+    fig.savefig(OUT / "speed_accuracy.png", dpi=120)
+    print(f"wrote {OUT / 'speed_accuracy.png'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
