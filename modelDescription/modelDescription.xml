@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FoulingHeatExchanger" guid="{19ff73d5-52d4-3453-2f1a-f7b3343f0c40}" description="Heat-pipe heat exchanger recovering heat from wood-fiber dryer exhaust while fiber dust fouls its fins (Pan et al.): deposit growth, fouling resistance, recovered heat" generationTool="fmu_build 0.1.0 (fmi-schema 0.8.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FoulingHeatExchanger" guid="{72effc2d-f678-6fcd-e7c3-c3a12d861022}" description="Heat-pipe heat exchanger recovering heat from wood-fiber dryer exhaust while fiber dust fouls its fins (Pan et al.): deposit growth, fouling resistance, recovered heat" generationTool="fmu_build 0.1.0 (fmi-schema 0.8.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FoulingHeatExchanger" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -157,8 +157,11 @@
     <ScalarVariable name="size_bins" valueReference="204" description="Size classes of the fiber distribution (fidelity &gt;= 1)" causality="parameter" variability="fixed">
       <Integer min="1" max="64" start="8"/>
     </ScalarVariable>
-    <ScalarVariable name="angular_zones" valueReference="205" description="Angular quadrature bands of the impact map on each pipe front (fidelity &gt;= 1)" causality="parameter" variability="fixed">
+    <ScalarVariable name="angular_zones" valueReference="205" description="Angular quadrature bands of the impact map on each pipe front (fidelity 1)" causality="parameter" variability="fixed">
       <Integer min="1" max="64" start="4"/>
+    </ScalarVariable>
+    <ScalarVariable name="trajectory_count" valueReference="206" description="Particle trajectories per Stokes grid point of the resolved impact maps (fidelity 2)" causality="parameter" variability="fixed">
+      <Integer min="2" max="64" start="16"/>
     </ScalarVariable>
     <ScalarVariable name="deposit_removal" valueReference="400" description="Scene switch: Kern-Seaton removal of the deposit by wall shear (off: deposits only grow)" causality="parameter" variability="fixed">
       <Boolean start="true"/>
@@ -249,6 +252,9 @@
     </ScalarVariable>
     <ScalarVariable name="slot_heat_transfer_factor" valueReference="330" description="H-fin gas-side film coefficient relative to the plate fin&apos;s (fin_type 2; slot edges restart the boundary layer)" causality="parameter" variability="fixed">
       <Real min="0.5" max="2" start="1.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="trajectory_tolerance" valueReference="331" description="Relative tolerance of the adaptive trajectory integrator (fidelity 2)" causality="parameter" variability="fixed">
+      <Real min="0.0000000001" max="0.001" start="0.000001"/>
     </ScalarVariable>
     <ScalarVariable name="deposit_density" valueReference="340" description="Bulk density of the fiber deposit mat (MODEL.md 7)" causality="parameter" variability="fixed">
       <Real unit="kg/m3" min="10" max="1500" start="150"/>

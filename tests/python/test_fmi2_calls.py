@@ -11,7 +11,7 @@ from fmpy.fmi1 import FMICallException
 from conftest import PAPER_INPUTS
 
 # Fidelity levels the FMU implements (MODEL.md 9). Add 2 here when it lands.
-IMPLEMENTED_FIDELITY_LEVELS = (0, 1)
+IMPLEMENTED_FIDELITY_LEVELS = (0, 1, 2)
 DECLARED_FIDELITY_LEVELS = (0, 1, 2)
 REFUSED_FIDELITY_VALUES = [
     v for v in DECLARED_FIDELITY_LEVELS if v not in IMPLEMENTED_FIDELITY_LEVELS
