@@ -1,4 +1,5 @@
-"""The paper's 5-hour experiment through fmpy.simulate_fmu: the trends the model must show."""
+"""The paper's 5-hour experiment through fmpy.simulate_fmu, at every fidelity level: the trends the
+model must show."""
 
 import numpy as np
 import pytest
@@ -20,14 +21,22 @@ def simulate(fmu_path, start_values=None):
     )
 
 
-@pytest.fixture(scope="module")
-def rectangular(fmu_path):
-    return simulate(fmu_path)
+FIDELITY_LEVELS = (0, 1, 2)
+
+
+@pytest.fixture(scope="module", params=FIDELITY_LEVELS, ids=lambda f: f"fidelity{f}")
+def fidelity(request):
+    return request.param
 
 
 @pytest.fixture(scope="module")
-def h_fin(fmu_path):
-    return simulate(fmu_path, {"fin_type": 2})
+def rectangular(fmu_path, fidelity):
+    return simulate(fmu_path, {"fidelity": fidelity})
+
+
+@pytest.fixture(scope="module")
+def h_fin(fmu_path, fidelity):
+    return simulate(fmu_path, {"fidelity": fidelity, "fin_type": 2})
 
 
 def test_the_run_covers_five_hours_in_one_minute_steps(rectangular):
@@ -51,9 +60,34 @@ def test_recovered_heat_is_positive_and_declines_as_fouling_grows(rectangular):
     assert q[-1] < q[0]
 
 
-def test_h_fin_deposits_less_than_rectangular_fin(rectangular, h_fin):
-    assert h_fin["deposited_mass"][-1] < rectangular["deposited_mass"][-1]
+def test_h_fin_deposits_much_less_than_rectangular_fin(rectangular, h_fin):
+    # the paper: H fins "greatly relieve" the fouling
+    assert h_fin["deposited_mass"][-1] < 0.5 * rectangular["deposited_mass"][-1]
 
 
 def test_deposit_concentrates_on_the_central_windward_zone(rectangular):
-    assert rectangular["deposited_mass_center"][-1] > rectangular["deposited_mass_edge"][-1]
+    assert rectangular["deposited_mass_center"][-1] > 10 * rectangular["deposited_mass_edge"][-1]
+
+
+def test_front_row_holds_at_least_its_share(rectangular, fidelity):
+    rows = 4
+    front = rectangular["deposited_mass_front_row"][-1]
+    total = rectangular["deposited_mass"][-1]
+    if fidelity == 0:
+        assert front == pytest.approx(total / rows, rel=1e-12)  # rows alike
+    else:
+        assert front > total / rows  # the dust is depleted row by row
+
+
+def test_levels_agree_on_the_clean_heat_and_roughly_on_the_deposit(fmu_path, rectangular):
+    lumped = simulate(fmu_path, {"fidelity": 0})
+    assert rectangular["recovered_heat"][0] == pytest.approx(lumped["recovered_heat"][0], rel=1e-12)
+    ratio = rectangular["deposited_mass"][-1] / lumped["deposited_mass"][-1]
+    assert 0.5 < ratio < 20.0  # the single mass-mean fiber of level 0 misses the small ones
+
+
+def test_gravity_settling_switch_fouls_the_fin_faces(fmu_path, fidelity):
+    off = simulate(fmu_path, {"fidelity": fidelity})
+    on = simulate(fmu_path, {"fidelity": fidelity, "gravity_settling": True})
+    assert on["deposited_mass_edge"][-1] > 100 * off["deposited_mass_edge"][-1]
+    assert on["recovered_heat"][-1] < off["recovered_heat"][-1]
