@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The paper's experiment through the FMU: 5 h of exhaust at 3 m/s and 80 degC carrying
 150 mg/m3 of fiber dust, fresh air at 20 degC and 3 m/s, for the rectangular fin (fin_type 1)
-and the H fin (fin_type 2).
+and the H fin (fin_type 2), at each requested fidelity level (default: 0, 1 and 2).
 
 Prints a summary table and writes out/paper_experiment.csv and out/paper_experiment.png.
 Run after `cargo run --release -p fmu_build` (scripts/run.sh does both).
@@ -55,7 +55,7 @@ def all_inputs(fmu: Path) -> dict:
     return values | INPUTS
 
 
-def run(fmu: Path, fin_type: int, inputs: dict) -> np.ndarray:
+def run(fmu: Path, fin_type: int, fidelity: int, inputs: dict) -> np.ndarray:
     dtype = [("time", np.float64)] + [(name, np.float64) for name in inputs]
     signal = np.array([(t, *inputs.values()) for t in (0.0, STOP_TIME)], dtype=dtype)
     return simulate_fmu(
@@ -64,7 +64,7 @@ def run(fmu: Path, fin_type: int, inputs: dict) -> np.ndarray:
         stop_time=STOP_TIME,
         output_interval=STEP,
         input=signal,
-        start_values={"fin_type": fin_type},
+        start_values={"fin_type": fin_type, "fidelity": fidelity},
         output=RECORDED,
     )
 
@@ -93,16 +93,21 @@ def print_table(summaries: dict) -> None:
     keys = list(next(iter(summaries.values())))
     width = max(len(k) for k in keys)
     print(f"Paper experiment: {STOP_TIME / 3600:g} h, gas 3 m/s at 80 degC, 150 mg/m3, fresh air 20 degC")
-    print(f"{'':{width}}  " + "  ".join(f"{FINS[f]:>15}" for f in summaries))
+    print(f"{'':{width}}  " + "  ".join(f"{label(k):>17}" for k in summaries))
     for key in keys:
-        print(f"{key:{width}}  " + "  ".join(f"{s[key]:15.6g}" for s in summaries.values()))
+        print(f"{key:{width}}  " + "  ".join(f"{s[key]:17.6g}" for s in summaries.values()))
     print("heat lost to fouling = Q(0) x 5 h - recovered energy (constant inputs: Q(0) is the clean rate)")
+
+
+def label(key) -> str:
+    fin, fidelity = key
+    return f"{FINS[fin]}, L{fidelity}"
 
 
 def write_csv(path: Path, results: dict) -> None:
     columns = ["time_s"]
-    for fin in results:
-        columns += [f"fin{fin}_{name}" for name in RECORDED]
+    for fin, fidelity in results:
+        columns += [f"fin{fin}_fidelity{fidelity}_{name}" for name in RECORDED]
     time = next(iter(results.values()))["time"]
     with path.open("w", newline="") as f:
         writer = csv.writer(f)
@@ -116,24 +121,24 @@ def write_csv(path: Path, results: dict) -> None:
 
 def plot(path: Path, results: dict) -> None:
     fig, (ax_m, ax_q) = plt.subplots(2, 1, figsize=(8, 8), sharex=True)
-    for fin, result in results.items():
+    for key, result in results.items():
         hours = result["time"] / 3600.0
-        (line,) = ax_m.plot(hours, 1e3 * result["deposited_mass"], label=f"{FINS[fin]}: total")
+        (line,) = ax_m.plot(hours, 1e3 * result["deposited_mass"], label=f"{label(key)}: total")
         ax_m.plot(
             hours,
             1e3 * result["deposited_mass_center"],
             "--",
             color=line.get_color(),
-            label=f"{FINS[fin]}: central windward zone",
+            label=f"{label(key)}: central windward zone",
         )
-        ax_q.plot(hours, 1e-3 * result["recovered_heat"], color=line.get_color(), label=FINS[fin])
+        ax_q.plot(hours, 1e-3 * result["recovered_heat"], color=line.get_color(), label=label(key))
     ax_m.set_ylabel("deposited fiber mass (g)")
     ax_m.set_title("Fiber deposit, 3 m/s exhaust at 80 °C, 150 mg/m³")
-    ax_m.legend()
+    ax_m.legend(fontsize=7)
     ax_m.grid(True, alpha=0.3)
     ax_q.set_ylabel("recovered heat (kW)")
     ax_q.set_xlabel("time (h)")
-    ax_q.legend()
+    ax_q.legend(fontsize=7)
     ax_q.grid(True, alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -144,6 +149,10 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--fmu", type=Path, default=ROOT / "target/fmu/FoulingHeatExchanger.fmu")
     parser.add_argument("--out", type=Path, default=ROOT / "out")
+    parser.add_argument(
+        "--fidelity", type=int, action="append", choices=(0, 1, 2),
+        help="fidelity level(s) to run (repeatable; default 0, 1 and 2)",
+    )
     args = parser.parse_args(argv)
     if not args.fmu.is_file():
         print(f"{args.fmu} is missing: run `cargo run --release -p fmu_build` first", file=sys.stderr)
@@ -153,7 +162,8 @@ def main(argv=None) -> int:
     others = {k: v for k, v in inputs.items() if k not in INPUTS}
     if others:
         print("other inputs at their start values: " + ", ".join(f"{k} = {v:g}" for k, v in others.items()))
-    results = {fin: run(args.fmu, fin, inputs) for fin in FINS}
+    levels = args.fidelity or [0, 1, 2]
+    results = {(fin, f): run(args.fmu, fin, f, inputs) for f in levels for fin in FINS}
     print_table({fin: summary(r) for fin, r in results.items()})
     write_csv(args.out / "paper_experiment.csv", results)
     plot(args.out / "paper_experiment.png", results)
