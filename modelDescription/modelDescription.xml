@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FoulingHeatExchanger" guid="{72effc2d-f678-6fcd-e7c3-c3a12d861022}" description="Heat-pipe heat exchanger recovering heat from wood-fiber dryer exhaust while fiber dust fouls its fins (Pan et al.): deposit growth, fouling resistance, recovered heat" generationTool="fmu_build 0.1.0 (fmi-schema 0.8.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FoulingHeatExchanger" guid="{2b0905fc-36c4-42ca-6f9d-d00a2d07d560}" description="Heat-pipe heat exchanger recovering heat from wood-fiber dryer exhaust while fiber dust fouls its fins (Pan et al.): deposit growth, fouling resistance, recovered heat" generationTool="fmu_build 0.1.0 (fmi-schema 0.8.0)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FoulingHeatExchanger" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -78,6 +78,9 @@
     </ScalarVariable>
     <ScalarVariable name="gas_humidity_ratio" valueReference="6" description="Exhaust water vapour per dry air (dryer exhaust 0.1-0.35); used when condensation is on" causality="input" variability="continuous">
       <Real unit="kg/kg" min="0" max="1" start="0.12"/>
+    </ScalarVariable>
+    <ScalarVariable name="cleaning" valueReference="7" description="Cleaning event: while true, each step starts with the deposit removed (set it for one step)" causality="input" variability="discrete">
+      <Boolean start="false"/>
     </ScalarVariable>
     <ScalarVariable name="deposited_mass" valueReference="100" description="Total fiber deposit in the exchanger" causality="output" variability="continuous">
       <Real unit="kg" min="0"/>
@@ -268,7 +271,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="7"/>
       <Unknown index="8"/>
       <Unknown index="9"/>
       <Unknown index="10"/>
@@ -289,9 +291,9 @@
       <Unknown index="25"/>
       <Unknown index="26"/>
       <Unknown index="27"/>
+      <Unknown index="28"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="7"/>
       <Unknown index="8"/>
       <Unknown index="9"/>
       <Unknown index="10"/>
@@ -312,6 +314,7 @@
       <Unknown index="25"/>
       <Unknown index="26"/>
       <Unknown index="27"/>
+      <Unknown index="28"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -77,6 +77,8 @@ pub struct Inputs {
     pub dust_concentration: f64,
     /// Exhaust humidity ratio, kg water vapour per kg dry air.
     pub gas_humidity_ratio: f64,
+    /// Cleaning: while true, each step starts from a clean exchanger (the deposit is removed).
+    pub cleaning: bool,
 }
 
 /// Outputs, valid after initialization and after every step.
@@ -388,6 +390,13 @@ impl Model {
     pub fn step(&mut self, h: f64) -> Result<Option<ModelWarning>, ModelError> {
         if !(h.is_finite() && h > 0.0) {
             return Err(ModelError::InvalidStepSize(h));
+        }
+        if self.plan.is_none() {
+            return Err(ModelError::NotInitialized);
+        }
+        if self.inputs.cleaning {
+            self.zone_mass.fill(0.0);
+            self.blocked_reported.fill(false);
         }
         let exchanger = self.plan.as_ref().ok_or(ModelError::NotInitialized)?;
         let op = exchanger.operating_point(&self.conditions());

@@ -247,6 +247,21 @@ pub static VARIABLES: &[Variable] = &[
     real!(6, "gas_humidity_ratio", Input, Continuous, inputs.gas_humidity_ratio, Some("kg/kg"),
         start 0.12, min 0.0, max 1.0,
         "Exhaust water vapour per dry air (dryer exhaust 0.1-0.35); used when condensation is on"),
+    Variable {
+        name: "cleaning",
+        value_reference: 7,
+        causality: Causality::Input,
+        variability: Variability::Discrete,
+        unit: None,
+        start: Some(0.0),
+        min: None,
+        max: None,
+        description: "Cleaning event: while true, each step starts with the deposit removed (set it for one step)",
+        access: Access::Boolean {
+            get: |m| m.inputs.cleaning,
+            set: Some(|m, v| m.inputs.cleaning = v),
+        },
+    },
     // ---- outputs ------------------------------------------------------------------------------
     output!(100, "deposited_mass", deposited_mass, Some("kg"), min Some(0.0), max None,
         "Total fiber deposit in the exchanger"),

@@ -283,3 +283,24 @@ fn resolved_error_falls_as_resolution_rises() {
         .collect();
     assert!(errors.windows(2).all(|w| w[1] < w[0]), "{errors:?}");
 }
+
+#[test]
+fn cleaning_input_removes_the_deposit_and_heat_recovers() {
+    for fidelity in [0, 1] {
+        let mut m = model_with(|m| m.params.fidelity = fidelity);
+        let q_clean = m.outputs.recovered_heat;
+        run(&mut m, 7.0 * 86_400.0, 3600.0);
+        let fouled = m.outputs.clone();
+        assert!(fouled.deposited_mass > 0.0 && fouled.recovered_heat < q_clean);
+        m.inputs.cleaning = true;
+        m.mark_inputs_changed();
+        m.step(60.0).unwrap();
+        m.inputs.cleaning = false;
+        m.mark_inputs_changed();
+        // One minute of deposition after the cleaning: far below the week's deposit.
+        assert!(m.outputs.deposited_mass < 1e-3 * fouled.deposited_mass);
+        assert!(m.outputs.recovered_heat > fouled.recovered_heat);
+        m.step(60.0).unwrap();
+        assert!(m.outputs.deposited_mass > 0.0, "deposition resumes");
+    }
+}
