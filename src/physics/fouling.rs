@@ -851,7 +851,7 @@ impl ImpactModel {
     /// angle θ(s) and speed V(s) from the `map` family (each with its collector diameter, m) at the
     /// current Stokes numbers. The sticking window is s < s_θ where θ(s_θ) = θ_cri (θ interpolated
     /// linearly between the trajectory samples, θ(0) = 0 head-on), and
-    /// S = (1/η) ∫₀^{min(s_θ, η)} P(V cos θ < V_cri) ds by a 4-point Gauss rule, V spread by
+    /// S = (1/η) ∫₀^{min(s_θ, η)} P(0 ≤ V cos θ < V_cri) ds by a 4-point Gauss rule, V spread by
     /// turbulence as at the other levels.
     fn resolved(
         &self,
@@ -916,7 +916,7 @@ impl ImpactModel {
             let (theta, speed) = at(s);
             let normal_limit = criteria.critical_velocity / theta.cos().max(1e-12);
             if self.spread > 0.0 {
-                normal_cdf((normal_limit - self.velocity * speed) / self.spread)
+                reaching_below(normal_limit, self.velocity * speed, self.spread)
             } else if self.velocity * speed < normal_limit {
                 1.0
             } else {
@@ -987,14 +987,26 @@ fn settled_fraction(
     let holding_speed = contact.friction_coefficient * contact.adhesion_force(&class.particle)
         / (1.7 * 3.0 * PI * gas.viscosity * dv);
     let spread = ex.design.turbulence_intensity * near_wall_speed;
+    // It stays while the drag is below the holding force whichever way the fluctuating near-wall
+    // flow pushes, |u'| < u_hold (nothing stays without adhesion).
     let staying = if spread > 0.0 {
-        normal_cdf((holding_speed - near_wall_speed) / spread)
+        (normal_cdf((holding_speed - near_wall_speed) / spread)
+            - normal_cdf((-holding_speed - near_wall_speed) / spread))
+        .max(0.0)
     } else if near_wall_speed < holding_speed {
         1.0
     } else {
         0.0
     };
     reaching * staying
+}
+
+/// P(0 ≤ V < `limit`) for an impact speed V ~ N(`mean`, `spread`²) (m/s, `spread` > 0): the
+/// turbulence-spread sticking probability of MODEL.md §5. The Gaussian tail below zero is a fiber
+/// that the fluctuation keeps from reaching the wall: it cannot stick. (Counting it as a slow,
+/// sticking impact made fibers stick with no adhesion at all, V_cri = 0.)
+fn reaching_below(limit: f64, mean: f64, spread: f64) -> f64 {
+    (normal_cdf((limit - mean) / spread) - normal_cdf(-mean / spread)).max(0.0)
 }
 
 /// Largest number of trajectory samples per Stokes grid point the level-2 sticking reads.
@@ -1019,7 +1031,7 @@ const GAUSS2: [(f64, f64); 2] = [
 /// A particle released at offset s = y/R ∈ [0, η] hits at φ = arcsin s with impact angle θ = φ and
 /// normal speed V cos φ; it stays when θ < θ_cri and V cos φ < V_cri (paper §2.3). Turbulence spreads
 /// V ~ N(`mean_impact_speed`, `speed_spread`) (m/s), so the sticking probability is
-/// P(V cos φ < V_cri) and S = (1/η) ∫₀^{min(η, sin θ_cri)} P ds. The window is integrated with a
+/// P(0 ≤ V cos φ < V_cri) and S = (1/η) ∫₀^{min(η, sin θ_cri)} P ds. The window is integrated with a
 /// 4-point Gauss rule (`bands` = None, level 0) or split into `bands` equal angular bands with a
 /// 2-point rule each (level ≥ 1). With `speed_spread` = 0 it is the step of MODEL.md §5.
 pub fn ballistic_sticking(
@@ -1044,7 +1056,7 @@ pub fn ballistic_sticking(
     }
     let probability = |s: f64| {
         let cos_phi = (1.0 - s * s).sqrt();
-        normal_cdf((v_cri / cos_phi - mean_impact_speed) / speed_spread)
+        reaching_below(v_cri / cos_phi, mean_impact_speed, speed_spread)
     };
     let integral = match bands {
         None => {
