@@ -1,0 +1,375 @@
+#!/usr/bin/env python3
+"""Plant scenario: a day (or N days) of an MDF line's dryer exhaust through FoulingHeatExchanger.fmu.
+
+The exhaust profile (PROFILE below, piecewise linear between the knots, repeated every day):
+
+  time (h)   gas velocity   gas temperature   dust       phase
+  0.0        0.0 m/s        25 degC           0 mg/m3    line stopped (night before), duct cold
+  0.5        1.0            45                20         start-up: fans on, dryer heating
+  1.5        3.0            78                140        start-up ramp to production
+  2.0-8.0    3.0            80 -> 82          150        production A (e.g. 16 mm board)
+  8.5        2.6            76                175        product change: feed re-set, more fines
+  9.0-14.0   3.4            86 -> 85          135        production B (thinner board, higher dryer load)
+  14.5       0.6            50                10         shut-down ramp
+  14.6-17.0  0.0            40 -> 25          0          stop (maintenance window): no flow, Q = 0
+  17.5       1.0            45                20         restart
+  18.5       3.0            78                140        restart ramp
+  19.0-23.5  3.0            80                150        production A again
+  24.0       0.0            25                0          shut-down ramp from 23.5 h: the day ends
+                                                         as it began, so it repeats for --days
+
+Fresh air (condenser side) stays at 20 degC and 3 m/s; humidity at the FMU's start value.
+Cleaning: the FMU's `cleaning` input is true for one communication step at CLEAN_HOUR (16 h, in the
+stop) of every --clean-every'th day (default every day; 0: never); that step starts from a clean
+exchanger.
+
+"Dirty-day" parameter set (--scene dirty, the default): `gravity_settling` = true, everything else
+at the FMU's defaults. A gravity heat pipe stands upright, so its fins are horizontal and the
+coarse fibers settle on their upward faces while crossing the fin depth (README, "Scene switches"):
+that is what a real exchanger of this kind does, and it makes fouling visible within a day (kg
+instead of g; the heat falls by 10-25 % before the stop). --scene default keeps the FMU's defaults
+(no settling: grams per day, fouling takes weeks to matter).
+
+The energy lost to fouling is measured against a clean reference run of the same profile with
+dust_concentration = 0: lost(t) = recovered_energy_clean(t) - recovered_energy(t).
+
+Writes into --out (default out/), <name> = plant_day for one day, plant_<N>d otherwise:
+  <name>.csv  time_h, gas_velocity_m_s, gas_temperature_C, dust_mg_m3, cleaning,
+              recovered_heat_kW, recovered_heat_clean_kW, deposited_mass_kg,
+              deposited_mass_center_kg, blocked_fraction, pressure_drop_Pa,
+              recovered_energy_kWh, recovered_energy_clean_kWh, energy_lost_kWh
+  <name>.png  inputs, recovered heat (fouled and clean), deposit, energy lost over time
+
+A progress bar (tqdm, on stderr) follows the simulated time through fmpy's step_finished callback;
+it is on by default for more than one day (--progress / --no-progress). A year:
+  .venv/bin/python scripts/plant_day.py --days 365 --step 600
+"""
+
+import argparse
+import csv
+import re
+import sys
+import tempfile
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
+from tqdm import tqdm  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+DEFAULT_FMU = ROOT / "target" / "fmu" / "FoulingHeatExchanger.fmu"
+DAY = 86400.0
+
+# (hour, gas velocity m/s, gas temperature degC, dust mg/m3): knots of the daily profile
+PROFILE = [
+    (0.0, 0.0, 25.0, 0.0),
+    (0.5, 1.0, 45.0, 20.0),
+    (1.5, 3.0, 78.0, 140.0),
+    (2.0, 3.0, 80.0, 150.0),
+    (8.0, 3.0, 82.0, 150.0),
+    (8.5, 2.6, 76.0, 175.0),
+    (9.0, 3.4, 86.0, 135.0),
+    (14.0, 3.4, 85.0, 135.0),
+    (14.5, 0.6, 50.0, 10.0),
+    (14.6, 0.0, 40.0, 0.0),
+    (17.0, 0.0, 25.0, 0.0),
+    (17.5, 1.0, 45.0, 20.0),
+    (18.5, 3.0, 78.0, 140.0),
+    (19.0, 3.0, 80.0, 150.0),
+    (23.5, 3.0, 80.0, 150.0),
+    (24.0, 0.0, 25.0, 0.0),
+]
+CLEAN_HOUR = 16.0  # in the stop
+STOP_HOURS = (14.6, 17.0)
+FRESH_AIR = {"cold_air_temperature": 293.15, "cold_air_velocity": 3.0}
+SCENES = {"dirty": {"gravity_settling": True}, "default": {}}
+RECORDED = [
+    "recovered_heat", "recovered_energy", "deposited_mass", "deposited_mass_center",
+    "blocked_fraction", "pressure_drop",
+]
+COLUMNS = [
+    "time_h", "gas_velocity_m_s", "gas_temperature_C", "dust_mg_m3", "cleaning",
+    "recovered_heat_kW", "recovered_heat_clean_kW", "deposited_mass_kg", "deposited_mass_center_kg",
+    "blocked_fraction", "pressure_drop_Pa", "recovered_energy_kWh", "recovered_energy_clean_kWh",
+    "energy_lost_kWh",
+]
+
+
+def profile(t_s: np.ndarray) -> dict:
+    """Exhaust inputs at times t (s), the daily profile repeated: SI values for the FMU."""
+    knots = np.array(PROFILE)
+    hour = (np.asarray(t_s, dtype=float) / 3600.0) % 24.0
+    # periodic: the 24-h knot equals the 0-h one
+    return {
+        "gas_velocity": np.interp(hour, knots[:, 0], knots[:, 1]),
+        "gas_temperature": np.interp(hour, knots[:, 0], knots[:, 2]) + 273.15,
+        "dust_concentration": np.interp(hour, knots[:, 0], knots[:, 3]) * 1e-6,
+    }
+
+
+def cleaning_times(days: int, clean_every: int) -> list:
+    if clean_every <= 0:
+        return []
+    return [(day * 24.0 + CLEAN_HOUR) * 3600.0 for day in range(clean_every - 1, days, clean_every)]
+
+
+def input_signal(md, days: int, step: float, clean_at: list, dust: bool) -> np.ndarray:
+    """fmpy's structured input signal: every input of the FMU, the profile at its knots of every
+    day, `cleaning` true on [t_c, t_c + step) for each cleaning time t_c (duplicate time rows mark
+    the switching events)."""
+    stop = days * DAY
+    day_knots = np.array([k[0] for k in PROFILE]) * 3600.0
+    times = set(np.concatenate([day_knots + d * DAY for d in range(days)]).tolist())
+    times |= {0.0, stop}
+    events = {t for c in clean_at for t in (c, c + step)}
+    times |= events
+    times = sorted(t for t in times if 0.0 <= t <= stop)
+
+    inputs = [v for v in md.modelVariables if v.causality == "input"]
+    dtype = [("time", np.float64)] + [
+        (v.name, np.bool_ if v.type == "Boolean" else np.float64) for v in inputs
+    ]
+    starts = {v.name: v.start for v in inputs}
+
+    def values(t, cleaning):
+        p = {k: float(x[0]) for k, x in profile(np.array([t])).items()}
+        if not dust:
+            p["dust_concentration"] = 0.0
+        row = [t]
+        for v in inputs:
+            if v.name == "cleaning":
+                row.append(cleaning)
+            elif v.name in p:
+                row.append(p[v.name])
+            elif v.name in FRESH_AIR:
+                row.append(FRESH_AIR[v.name])
+            elif v.type == "Boolean":
+                row.append(str(starts[v.name]).lower() in ("true", "1"))
+            else:
+                row.append(float(starts[v.name]))
+        return tuple(row)
+
+    def cleaning_on(t):
+        return any(c <= t < c + step for c in clean_at)
+
+    rows = []
+    for t in times:
+        if t in events and t > 0.0:
+            rows.append(values(t, cleaning_on(t - 0.5 * step)))  # left value at the switch
+        rows.append(values(t, cleaning_on(t)))
+    return np.array(rows, dtype=dtype)
+
+
+class LogDigest:
+    """fmpy logger callback: prints the first messages of each kind, counts the repeats.
+
+    A year of dirty days blocks the passage once a day, and the FMU warns at each; the terminal
+    should show the progress bar, not hundreds of identical warnings."""
+
+    LABELS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
+
+    def __init__(self, shown: int = 2):
+        self.shown = shown
+        self.counts = {}
+
+    def __call__(self, component, instance_name, status, category, message) -> None:
+        text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
+        kind = re.sub(r"[-+0-9.e]+ s\b", "# s", text)
+        n = self.counts.get(kind, 0) + 1
+        self.counts[kind] = n
+        if n <= self.shown:
+            label = self.LABELS[status] if 0 <= status < len(self.LABELS) else str(status)
+            tqdm.write(f"[{label}] {text}", file=sys.stderr)
+
+    def report(self) -> None:
+        for kind, n in self.counts.items():
+            if n > self.shown:
+                print(f"  ({n - self.shown} more FMU messages like: {kind})", file=sys.stderr)
+
+
+class Progress:
+    """tqdm bar over simulated hours, fed by fmpy's step_finished callback."""
+
+    def __init__(self, total_s: float, enabled: bool):
+        self.bar = tqdm(total=round(total_s / 3600.0, 3), unit="h", desc="fouled + clean runs",
+                        disable=not enabled, file=sys.stderr, mininterval=0.5,
+                        bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} h [{elapsed}<{remaining}]")
+        self.offset = 0.0
+        self.done = 0.0
+
+    def callback(self, time, recorder) -> bool:
+        now = self.offset + time / 3600.0
+        if now - self.done >= 1.0 or time == 0.0:
+            self.bar.update(now - self.done)
+            self.done = now
+        return True
+
+    def next_run(self, duration_s: float):
+        self.offset += duration_s / 3600.0
+
+    def close(self):
+        self.bar.update(max(0.0, self.bar.total - self.done))
+        self.bar.close()
+
+
+def run(fmu_dir, md, signal, days, step, scene, fidelity, progress, log) -> np.ndarray:
+    return simulate_fmu(
+        fmu_dir, model_description=md, start_time=0.0, stop_time=days * DAY,
+        output_interval=step, input=signal, output=RECORDED,
+        start_values={"fidelity": fidelity} | SCENES[scene],
+        step_finished=progress.callback, logger=log,
+    )
+
+
+def scenario(fmu: Path, days=1, step=60.0, clean_every=1, scene="dirty", fidelity=0,
+             show_progress=False) -> dict:
+    """Fouled and clean-reference runs of the profile; returns the table's columns as arrays."""
+    md = read_model_description(str(fmu))
+    clean_at = cleaning_times(days, clean_every)
+    progress = Progress(2 * days * DAY, show_progress)
+    log = LogDigest()
+    with tempfile.TemporaryDirectory(prefix="fouling_fmu_") as tmp:
+        fmu_dir = extract(str(fmu), unzipdir=tmp)
+        fouled = run(fmu_dir, md, input_signal(md, days, step, clean_at, True), days, step,
+                     scene, fidelity, progress, log)
+        progress.next_run(days * DAY)
+        clean = run(fmu_dir, md, input_signal(md, days, step, clean_at, False), days, step,
+                    scene, fidelity, progress, log)
+    progress.close()
+    log.report()
+    t = fouled["time"]
+    if not np.array_equal(t, clean["time"]):
+        raise SystemExit("the fouled and the clean run did not sample the same times")
+    p = profile(t)
+    cleaning = np.array([any(c <= x < c + step for c in clean_at) for x in t])
+    return {
+        "time_h": t / 3600.0,
+        "gas_velocity_m_s": p["gas_velocity"],
+        "gas_temperature_C": p["gas_temperature"] - 273.15,
+        "dust_mg_m3": p["dust_concentration"] * 1e6,
+        "cleaning": cleaning.astype(int),
+        "recovered_heat_kW": fouled["recovered_heat"] * 1e-3,
+        "recovered_heat_clean_kW": clean["recovered_heat"] * 1e-3,
+        "deposited_mass_kg": fouled["deposited_mass"],
+        "deposited_mass_center_kg": fouled["deposited_mass_center"],
+        "blocked_fraction": fouled["blocked_fraction"],
+        "pressure_drop_Pa": fouled["pressure_drop"],
+        "recovered_energy_kWh": fouled["recovered_energy"] / 3.6e6,
+        "recovered_energy_clean_kWh": clean["recovered_energy"] / 3.6e6,
+        "energy_lost_kWh": (clean["recovered_energy"] - fouled["recovered_energy"]) / 3.6e6,
+        "clean_at_h": np.array(clean_at) / 3600.0,
+    }
+
+
+def write_csv(path: Path, table: dict) -> None:
+    with path.open("w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(COLUMNS)
+        for i in range(len(table["time_h"])):
+            writer.writerow([repr(float(table[c][i])) if c != "cleaning" else int(table[c][i])
+                             for c in COLUMNS])
+
+
+def plot(path: Path, table: dict, title: str) -> None:
+    h = table["time_h"]
+    days = h[-1] / 24.0
+    x, xlabel = (h, "time (h)") if days <= 3 else (h / 24.0, "time (days)")
+    scale = 1.0 if days <= 3 else 1 / 24.0
+    fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
+    ax = axes[0]
+    ax.plot(x, table["gas_velocity_m_s"], label="gas velocity (m/s)")
+    ax.plot(x, table["gas_temperature_C"] / 10.0, label="gas temperature (10 °C)")
+    ax.plot(x, table["dust_mg_m3"] / 50.0, label="dust (50 mg/m³)")
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=7, loc="upper right")
+    ax = axes[1]
+    ax.plot(x, table["recovered_heat_clean_kW"], color="0.6", label="clean reference")
+    ax.plot(x, table["recovered_heat_kW"], color="C3", label="fouled")
+    ax.fill_between(x, table["recovered_heat_kW"], table["recovered_heat_clean_kW"],
+                    color="C3", alpha=0.2, label="lost to fouling")
+    ax.set_ylabel("recovered heat (kW)")
+    ax.legend(fontsize=7, loc="lower right")
+    ax = axes[2]
+    ax.plot(x, table["deposited_mass_kg"], color="C1", label="total")
+    ax.plot(x, table["deposited_mass_center_kg"], "--", color="C1", label="central windward zone")
+    ax.set_ylabel("deposit (kg)")
+    ax.legend(fontsize=7, loc="upper left")
+    ax = axes[3]
+    ax.plot(x, table["energy_lost_kWh"], color="C3")
+    ax.set_ylabel("energy lost (kWh)")
+    ax.set_xlabel(xlabel)
+    for a in axes:
+        a.grid(True, alpha=0.3)
+        for c in table["clean_at_h"]:
+            a.axvline(c * scale, color="C2", lw=0.8, alpha=0.7)
+    axes[2].text(0.99, 0.95, "green: cleaning", transform=axes[2].transAxes, ha="right",
+                 va="top", fontsize=7, color="C2")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def summary(table: dict) -> list:
+    """Printed lines: energies, deposit before each cleaning, heat deficit before and after."""
+    h = table["time_h"]
+    e, e_clean, lost = (table[k][-1] for k in
+                        ("recovered_energy_kWh", "recovered_energy_clean_kWh", "energy_lost_kWh"))
+    lines = [
+        f"recovered energy: clean {e_clean:.1f} kWh, fouled {e:.1f} kWh, "
+        f"lost to fouling {lost:.2f} kWh ({100 * lost / e_clean:.2f} %)",
+        f"deposit at the end {table['deposited_mass_kg'][-1]:.3f} kg, peak "
+        f"{table['deposited_mass_kg'].max():.3f} kg, peak blocked fraction "
+        f"{table['blocked_fraction'].max():.3f} (central windward zone)",
+    ]
+    for c in table["clean_at_h"][:3]:
+        before = np.searchsorted(h, c) - 1
+        after = np.searchsorted(h, c + 1e-9) + 0
+        lines.append(f"cleaning at {c:g} h: deposit {table['deposited_mass_kg'][before]:.3f} kg -> "
+                     f"{table['deposited_mass_kg'][after]:.3g} kg")
+    q, qc = table["recovered_heat_kW"], table["recovered_heat_clean_kW"]
+    for hour in (2.0, 8.0, 14.0, 19.0, 23.5):
+        i = np.searchsorted(h, hour)
+        if i < len(h) and qc[i] > 0:
+            lines.append(f"at {hour:g} h: heat {q[i]:.2f} kW vs clean {qc[i]:.2f} kW "
+                         f"({100 * (1 - q[i] / qc[i]):.1f} % lost)")
+    return lines
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--fmu", type=Path, default=DEFAULT_FMU)
+    parser.add_argument("--out", type=Path, default=ROOT / "out")
+    parser.add_argument("--days", type=int, default=1, help="days of the repeated profile (default 1)")
+    parser.add_argument("--step", type=float, default=60.0, help="communication step, s (default 60)")
+    parser.add_argument("--clean-every", type=int, default=1,
+                        help=f"clean at {CLEAN_HOUR:g} h of every K-th day (default 1; 0: never)")
+    parser.add_argument("--scene", choices=sorted(SCENES), default="dirty",
+                        help="dirty: gravity_settling on (default); default: the FMU's defaults")
+    parser.add_argument("--fidelity", type=int, choices=(0, 1, 2), default=0)
+    parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                        help="progress bar on stderr (default: on for more than one day)")
+    args = parser.parse_args(argv)
+    if not args.fmu.is_file():
+        print(f"{args.fmu} is missing: run `cargo run --release -p fmu_build` first", file=sys.stderr)
+        return 1
+    if args.days < 1 or args.step <= 0:
+        parser.error("--days must be >= 1 and --step > 0")
+    show = args.days > 1 if args.progress is None else args.progress
+    table = scenario(args.fmu, args.days, args.step, args.clean_every, args.scene, args.fidelity, show)
+    args.out.mkdir(parents=True, exist_ok=True)
+    name = "plant_day" if args.days == 1 else f"plant_{args.days}d"
+    write_csv(args.out / f"{name}.csv", table)
+    title = (f"MDF-line exhaust, {args.days} day(s), scene '{args.scene}', fidelity {args.fidelity}, "
+             f"cleaning every {args.clean_every} day(s) at {CLEAN_HOUR:g} h")
+    plot(args.out / f"{name}.png", table, title)
+    print("\n".join(summary(table)))
+    print(f"wrote {args.out / (name + '.csv')} and {args.out / (name + '.png')}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

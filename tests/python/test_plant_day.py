@@ -1,0 +1,92 @@
+"""scripts/plant_day.py: the MDF-line day through the FMU (fidelity 0, dirty-day scene), results only.
+
+- the cleaning input empties the exchanger: the deposit just after the cleaning step is ~0 (the step
+  lies in the stop, no flow, so it is exactly 0) after kilograms before it;
+- heat recovers after it: the fraction of the clean reference's heat lost to fouling right after the
+  restart is far below the one just before the stop, and the deposit grows again afterwards;
+- the energy lost to fouling is positive and equals clean - fouled recovered_energy;
+- the CSV has the documented columns; the progress bar reaches the end when asked for.
+"""
+
+import csv
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scripts"))
+import plant_day  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def day(fmu_path):
+    return plant_day.scenario(fmu_path, days=1, step=60.0, clean_every=1, scene="dirty", fidelity=0)
+
+
+def at(table, hour):
+    return int(np.searchsorted(table["time_h"], hour))
+
+
+def test_cleaning_removes_the_deposit(day):
+    assert list(day["clean_at_h"]) == [plant_day.CLEAN_HOUR]
+    i = at(day, plant_day.CLEAN_HOUR)  # the cleaning step starts here
+    assert day["cleaning"][i] == 1 and day["cleaning"].sum() == 1
+    before, after = day["deposited_mass_kg"][i], day["deposited_mass_kg"][i + 1]
+    assert before > 1.0  # kilograms after a dirty production run
+    assert after == pytest.approx(0.0, abs=1e-9)
+    # the whole stop (no flow) keeps the deposit as it was, then the cleaned one stays clean
+    stop = (day["time_h"] > 14.7) & (day["time_h"] < plant_day.CLEAN_HOUR)
+    assert np.ptp(day["deposited_mass_kg"][stop]) == 0.0
+    restart = (day["time_h"] > plant_day.CLEAN_HOUR) & (day["time_h"] <= 17.0)
+    assert np.all(day["deposited_mass_kg"][restart] <= 1e-9)
+    # and fouling starts again with production
+    assert day["deposited_mass_kg"][-1] > 0.5
+
+
+def test_heat_recovers_after_the_cleaning(day):
+    q, qc = day["recovered_heat_kW"], day["recovered_heat_clean_kW"]
+    lost_before = 1 - q[at(day, 14.0)] / qc[at(day, 14.0)]  # end of production B
+    lost_after = 1 - q[at(day, 18.0)] / qc[at(day, 18.0)]  # restart ramp
+    assert lost_before > 0.1
+    assert lost_after < 0.02
+    assert lost_after < 0.1 * lost_before
+    # the thermal diode: no heat while nothing flows
+    stop = (day["time_h"] > 14.7) & (day["time_h"] < 17.0)
+    assert np.all(q[stop] == 0.0) and np.all(qc[stop] == 0.0)
+    # a fouled exchanger never recovers more than the clean one
+    assert np.all(q <= qc + 1e-9)
+
+
+def test_energy_lost_is_clean_minus_fouled(day):
+    lost = day["energy_lost_kWh"]
+    assert lost[-1] > 1.0
+    # computed in J then converted, so equal to the kWh difference to round-off
+    np.testing.assert_allclose(
+        lost, day["recovered_energy_clean_kWh"] - day["recovered_energy_kWh"], rtol=0, atol=1e-9)
+    # consistent with the heat curves: the integral of the deficit (trapezoid on 60-s samples)
+    deficit = day["recovered_heat_clean_kW"] - day["recovered_heat_kW"]
+    assert np.trapezoid(deficit, day["time_h"]) == pytest.approx(lost[-1], rel=0.01)
+    assert np.all(np.diff(lost) >= -1e-9)
+
+
+def test_the_clean_reference_has_no_deposit(fmu_path, day):
+    # recovered_heat_clean is the dust-free run: same profile, dust 0
+    assert day["recovered_heat_clean_kW"].max() > 12.0
+    assert day["dust_mg_m3"].max() == 175.0 and day["gas_velocity_m_s"].max() == 3.4
+
+
+def test_script_writes_the_documented_table_with_progress(fmu_path, tmp_path, capsys):
+    assert plant_day.main(["--fmu", str(fmu_path), "--out", str(tmp_path), "--days", "2",
+                           "--step", "600", "--progress"]) == 0
+    err = capsys.readouterr().err
+    assert "96/96 h" in err  # the progress bar ran to the end of both runs (2 x 48 h)
+    with (tmp_path / "plant_2d.csv").open() as f:
+        rows = list(csv.reader(f))
+    assert rows[0] == plant_day.COLUMNS
+    for col in plant_day.COLUMNS:
+        assert col in plant_day.__doc__
+    assert len(rows) - 1 == 2 * 24 * 6 + 1
+    assert (tmp_path / "plant_2d.png").stat().st_size > 10_000
+    last = dict(zip(rows[0], rows[-1]))
+    assert float(last["energy_lost_kWh"]) > 0
