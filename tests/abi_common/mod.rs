@@ -20,3 +20,5 @@ pub fn load_library() -> Fmi2Binding {
     unsafe { Fmi2Binding::new(library_path()) }
         .unwrap_or_else(|e| panic!("{}: {e}", library_path().display()))
 }
+
+pub mod host;
