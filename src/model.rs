@@ -142,6 +142,8 @@ impl std::error::Error for ModelError {}
 #[derive(Clone, Debug, PartialEq)]
 pub enum ModelWarning {
     /// The deposit closed the fin gap of a zone: thickness is capped, deposition there stops.
+    /// `zone` names every zone that blocked within the step, separated by "; ", and `time` is the
+    /// end of that step.
     PassageBlocked { zone: String, time: f64 },
 }
 
@@ -429,20 +431,29 @@ impl Model {
         Ok(warning)
     }
 
-    /// The first zone that has just reached its blocked capacity, reported once.
+    /// The zones that have just reached their blocked capacity, all in one warning, each
+    /// reported once. (One zone per step would report the others of the same step one step
+    /// late each: at 1-day steps the fourth row a further three days late.)
     fn newly_blocked_zone(&mut self) -> Option<ModelWarning> {
         let capacity = &self.plan.as_ref()?.zone_capacity;
-        let zone = (0..capacity.len())
-            .find(|&z| !self.blocked_reported[z] && self.zone_mass[z] >= capacity[z])?;
-        self.blocked_reported[zone] = true;
-        let name = ZONE_NAMES[zone % ZONES];
-        let zone = if capacity.len() > ZONES {
-            format!("{name}, row {}", zone / ZONES + 1)
-        } else {
-            name.to_string()
-        };
+        let mut names = Vec::new();
+        for z in 0..capacity.len() {
+            if self.blocked_reported[z] || self.zone_mass[z] < capacity[z] {
+                continue;
+            }
+            self.blocked_reported[z] = true;
+            let name = ZONE_NAMES[z % ZONES];
+            names.push(if capacity.len() > ZONES {
+                format!("{name}, row {}", z / ZONES + 1)
+            } else {
+                name.to_string()
+            });
+        }
+        if names.is_empty() {
+            return None;
+        }
         Some(ModelWarning::PassageBlocked {
-            zone,
+            zone: names.join("; "),
             time: self.time,
         })
     }
