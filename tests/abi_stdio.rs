@@ -45,7 +45,7 @@ fn captured(f: impl FnOnce()) -> (String, String) {
     if let Err(panic) = result {
         std::panic::resume_unwind(panic);
     }
-    let mut read = |file: &mut File| {
+    let read = |file: &mut File| {
         let mut text = String::new();
         file.rewind().unwrap();
         file.read_to_string(&mut text).unwrap();
