@@ -95,22 +95,172 @@ pub fn readme_table() -> String {
     out
 }
 
-/// `documentation/index.html`: what the model is, how to run it, every variable.
+/// The fidelity levels (MODEL.md §9): value of `fidelity`, name, fibers, impact map, rows, use.
+pub const FIDELITY_LEVELS: &[(u8, &str, &str, &str, &str, &str)] = &[
+    (
+        0,
+        "lumped",
+        "the mass-mean fiber of the size range",
+        "ballistic map on the pipe front, 4-point Gauss over the sticking window",
+        "all rows alike, closed-form counterflow effectiveness",
+        "plant runs, fastest",
+    ),
+    (
+        1,
+        "zonal",
+        "size_bins classes, uniform in mass over the size range",
+        "ballistic map, angular_zones bands of 2-point Gauss",
+        "per-row deposits, dust depleted row by row, rows solved as a linear system",
+        "design studies",
+    ),
+    (
+        2,
+        "resolved",
+        "size_bins classes",
+        "2-D trajectories in the potential flow around the pipe (Dormand–Prince 5(4), \
+         Schiller–Naumann drag), trajectory_count per Stokes grid point, tabulated at initialization",
+        "as level 1",
+        "reference for the error of the other levels",
+    ),
+];
+
+/// What each scene switch (a Boolean parameter) changes, beyond its one-line description.
+pub const SCENE_SWITCHES: &[(&str, &str)] = &[
+    (
+        "deposit_removal",
+        "Kern–Seaton removal B τ<sub>w</sub> m by the wall shear. Off: deposits only grow, \
+         linearly at constant inputs, until the passage blocks.",
+    ),
+    (
+        "gravity_settling",
+        "Fibers settle at their terminal speed onto the upward faces of horizontal fins \
+         (vertical gravity heat pipes) while crossing the fin depth; a settled fiber stays when \
+         the near-wall drag is below f*·F<sub>adh</sub>. For these coarse fibers it dominates: \
+         with it on, 4 rows catch almost all the dust.",
+    ),
+    (
+        "extended_tangential",
+        "Paper eq. 9 in full: tan θ<sub>cri,ext</sub> = tan θ<sub>cri</sub> \
+         [f*(F<sub>in</sub> + F<sub>adh</sub>) − F<sub>d</sub>]/(f* F<sub>in</sub>), drag from the \
+         potential-flow tangential speed at the window's edge.",
+    ),
+    (
+        "condensation",
+        "The humid exhaust (input gas_humidity_ratio) condenses where the evaporator wall is \
+         below its dew point: enthalpy-potential wet rows (Lewis number 1); outputs latent_heat \
+         and condensate_rate. The enthalpy carried off by the liquid is neglected.",
+    ),
+];
+
+/// The equations and their sources: topic, what the FMU computes, where it comes from.
+pub const SOURCES: &[(&str, &str, &str)] = &[
+    (
+        "Equivalent sphere",
+        "a fiber of sieve size d and aspect ratio AR is a cylinder of length AR·d; \
+         d<sub>v</sub> = d (1.5 AR)<sup>1/3</sup>, φ<sub>v</sub> = π AR/4",
+        "Pan et al. eq. 1–2; MODEL.md §1",
+    ),
+    (
+        "Contact mechanics",
+        "Hertz contact with Flores hysteresis damping χ, JKR adhesion on approach (ω<sub>1</sub>) \
+         and separation (ω<sub>2</sub>), slender-shape correction ψ = (1.5 AR)<sup>k</sup>",
+        "Pan et al. eq. 5–7; Flores et al. (2011), Johnson, Kendall &amp; Roberts (1971); MODEL.md §2",
+    ),
+    (
+        "Critical rebound velocity",
+        "V<sub>in,cri</sub> in closed form from the energy balance at maximum compression; \
+         V<sub>cri</sub> ∝ d<sup>−5/6</sup> at fixed AR",
+        "Pan et al. eq. 6–8; MODEL.md §3",
+    ),
+    (
+        "Critical impact angle",
+        "Mindlin tangential stiffness, Coulomb limit f*, time to maximum compression; \
+         tan θ<sub>cri</sub> = f* E*/(8.82 a G*) (1 + 15χ/16)<sup>−2/5</sup>",
+        "Pan et al. eq. 9–10; Mindlin (1949); MODEL.md §4",
+    ),
+    (
+        "Gas properties",
+        "ideal-gas density, Sutherland viscosity and conductivity, c<sub>p</sub> of air",
+        "MODEL.md §5",
+    ),
+    (
+        "Collision efficiency",
+        "η(Stk<sub>eff</sub>) of potential flow onto a cylinder, non-Stokes drag correction c<sub>Re</sub>",
+        "Israel &amp; Rosner (1983); MODEL.md §5",
+    ),
+    (
+        "Impact speed and sticking",
+        "stagnation-line deceleration V<sub>imp</sub>/U(Stk), ballistic impact map, turbulent \
+         spread σ = Ti·U, sticking probability P(V<sub>n</sub> &lt; V<sub>cri</sub>) inside θ &lt; θ<sub>cri</sub>",
+        "Pan et al. §2.3 (deposition rule); MODEL.md §5",
+    ),
+    (
+        "Resolved trajectories (fidelity 2)",
+        "2-D particle trajectories in the potential flow around the pipe, Schiller–Naumann drag, \
+         Dormand–Prince 5(4)",
+        "MODEL.md §5, §9",
+    ),
+    (
+        "Zones and fin types",
+        "central windward zone (fin band in front of each pipe) and the rest; H fin: the slot \
+         removes the band and its through-flow sweeps the pipe front",
+        "Pan et al. §3.3, §4.2 (Fig. 5, 7); MODEL.md §6; README \"Physics\"",
+    ),
+    (
+        "Deposit growth",
+        "dm/dt = ṁ<sub>dep</sub> − B τ<sub>w</sub> m per zone, exact over each step; thickness \
+         capped at half the fin gap; R<sub>f</sub> = δ/k<sub>dep</sub>",
+        "Kern &amp; Seaton (1959); MODEL.md §7",
+    ),
+    (
+        "Gas-side film coefficient",
+        "individually finned tube banks; the H fin with slot_heat_transfer_factor",
+        "Briggs &amp; Young (1963); MODEL.md §8",
+    ),
+    ("Fin efficiency", "square fin as an equivalent annular fin", "Schmidt (1949); MODEL.md §8"),
+    (
+        "Pressure drop",
+        "finned tube banks, free flow area shrinking with the deposit",
+        "Robinson &amp; Briggs (1966); MODEL.md §8",
+    ),
+    (
+        "Heat-pipe exchanger",
+        "ε = 1 − e<sup>−NTU</sup> per row and side, heat-pipe row ε<sub>0</sub>, n rows in \
+         counterflow (closed form or linear system), Q = ε C<sub>min</sub> (T<sub>gas</sub> − T<sub>air</sub>)",
+        "MODEL.md §8",
+    ),
+    (
+        "Condensation",
+        "saturation pressure over liquid water; wet-surface enthalpy-potential model, Lewis number 1",
+        "Hyland &amp; Wexler (1983, ASHRAE Fundamentals 2017 ch. 1); Threlkeld (1970), \
+         Braun, Klein &amp; Mitchell (1989); MODEL.md §8",
+    ),
+];
+
+/// `documentation/index.html`: what the model is, its interface, fidelity levels and scene
+/// switches, validity limits, the equations' sources and every variable.
 pub fn index_html() -> String {
     let mut html = String::new();
     html.push_str(&format!(
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
          <title>{id}</title>\n<style>\n\
-         body {{ font-family: sans-serif; margin: 2em; max-width: 75em; }}\n\
-         table {{ border-collapse: collapse; }}\n\
+         body {{ font-family: sans-serif; margin: 2em; max-width: 75em; line-height: 1.4; }}\n\
+         table {{ border-collapse: collapse; margin: 0.5em 0; }}\n\
          th, td {{ border: 1px solid #bbb; padding: 0.25em 0.5em; text-align: left; vertical-align: top; }}\n\
          th {{ background: #eee; }}\ncode {{ white-space: nowrap; }}\n\
-         </style>\n</head>\n<body>\n<h1>{id}</h1>\n<p>{desc}.</p>\n",
+         tr:target {{ background: #ffd; }}\n\
+         </style>\n</head>\n<body>\n<h1>{id}</h1>\n<p>{desc}.</p>\n\
+         <p>Contents: <a href=\"#model\">the model</a> · <a href=\"#interface\">interface</a> · \
+         <a href=\"#fidelity\">fidelity levels</a> · <a href=\"#switches\">scene switches</a> · \
+         <a href=\"#validity\">validity limits</a> · <a href=\"#sources\">equations and sources</a> · \
+         <a href=\"#inputs\">inputs</a> · <a href=\"#outputs\">outputs</a> · \
+         <a href=\"#parameters\">parameters</a></p>\n",
         id = MODEL_IDENTIFIER,
         desc = escape_html(MODEL_DESCRIPTION),
     ));
+    html.push_str(MODEL_SECTION);
     html.push_str(&format!(
-        "<h2>Interface</h2>\n<ul>\n\
+        "<h2 id=\"interface\">Interface</h2>\n<ul>\n\
          <li>FMI 2.0 co-simulation, model identifier <code>{id}</code>, GUID <code>{guid}</code>.</li>\n\
          <li>Inputs are held constant over a communication step; the FMU integrates the deposit \
          exactly over the step, so any step size is stable. Variable step sizes are allowed.</li>\n\
@@ -126,27 +276,151 @@ pub fn index_html() -> String {
         hours = number((STOP_TIME - START_TIME) / 3600.0),
         h = number(STEP_SIZE),
     ));
+    html.push_str(&fidelity_section());
+    html.push_str(&switches_section());
+    html.push_str(VALIDITY_SECTION);
+    html.push_str(&sources_section());
     for &(causality, title) in GROUPS {
         html.push_str(&format!(
-            "<h2>{title}</h2>\n<table>\n<tr><th>name</th><th>type</th><th>unit</th>\
-             <th>start</th><th>range</th><th>value reference</th><th>description</th></tr>\n"
+            "<h2 id=\"{anchor}\">{title}</h2>\n<table>\n<tr><th>name</th><th>type</th><th>unit</th>\
+             <th>start</th><th>range</th><th>value reference</th><th>description</th></tr>\n",
+            anchor = title.to_lowercase(),
         ));
         for v in VARIABLES.iter().filter(|v| v.causality == causality) {
             html.push_str(&format!(
-                "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
-                 <td>{}</td><td>{}</td></tr>\n",
-                escape_html(v.name),
+                "<tr id=\"var-{name}\"><td><code>{name}</code></td><td>{}</td><td>{}</td><td>{}</td>\
+                 <td>{}</td><td>{}</td><td>{}</td></tr>\n",
                 type_name(v),
                 escape_html(v.unit.unwrap_or("")),
                 start(v),
                 range(v),
                 v.value_reference,
                 escape_html(v.description),
+                name = escape_html(v.name),
             ));
         }
         html.push_str("</table>\n");
     }
     html.push_str("</body>\n</html>\n");
+    html
+}
+
+/// A link to a variable's row in the tables.
+fn var_link(name: &str) -> String {
+    format!("<a href=\"#var-{name}\"><code>{name}</code></a>")
+}
+
+const MODEL_SECTION: &str = "<h2 id=\"model\">The model</h2>\n\
+<p>A heat-pipe heat exchanger recovering heat from the exhaust of a wood-fiber dryer (an MDF line), \
+after Pan et al., <i>Study on the fiber fouling in drying exhaust heat utilization of wood \
+industry</i>. The exhaust, carrying fiber dust, crosses rows of finned gravity heat pipes (their \
+evaporator ends); fresh air crosses the condenser ends in counterflow. Fibers that the gas carries \
+onto a pipe or a fin edge either rebound or stay, by the paper's two criteria: a fiber stays when \
+its impact angle from the wall normal is below the critical angle and its normal impact speed is \
+below the critical rebound velocity (viscoelastic Hertz–Flores contact with JKR adhesion; the \
+slender fiber as an equivalent sphere). The deposit grows per zone, the central windward zone (the \
+fin band in front of each pipe, where the paper finds it) and the rest of the fin, by Kern–Seaton \
+deposition and removal; it adds a fouling resistance to the gas-side film and narrows the free flow \
+area. The H fin has a slot through the centre that removes the central band.</p>\n\
+<p>Inputs: exhaust velocity, temperature, dust concentration and humidity, fresh-air temperature and \
+velocity, and a <i>cleaning</i> event (while true, each step starts from a clean exchanger). Outputs: \
+the deposit (total, per zone, front row), recovered heat and energy, outlet temperatures, \
+effectiveness, fouling resistance, pressure drop, and the criteria, collision efficiency and \
+impact speed of the mass-mean fiber. The physics reference is MODEL.md of the project; the README \
+says which closures the FMU adds and where it departs from MODEL.md or the paper.</p>\n";
+
+const VALIDITY_SECTION: &str = "<h2 id=\"validity\">Validity limits</h2>\n<ul>\n\
+<li><b>Declared ranges.</b> Every input and parameter has a range (tables below), checked on every \
+set: a value outside it, NaN or an infinity is refused with fmi2Error and the variable keeps its \
+previous value.</li>\n\
+<li><b>Gas temperature 0–200 °C</b> (273.15–473.15 K): the range of the gas property fits (ideal-gas \
+density, Sutherland viscosity and conductivity, c<sub>p</sub>) and of the Hyland–Wexler saturation \
+pressure used by the condensation switch. Fresh air −30 to 100 °C.</li>\n\
+<li><b>Materials: the paper's Table 1.</b> Fiber density 500 kg/m³, relaxation modulus 37.7 MPa, \
+Poisson ratio 0.4; wall modulus 230 MPa (far softer than steel, kept because the paper uses it), \
+Poisson ratio 0.3; friction coefficient 0.1; damping factor 0.1. Aspect ratio 1–4: the paper's model \
+is for fibers below AR 4 (longer ones curl and bend). The paper's fibers are 80–160 mesh, 95–200 µm; \
+the declared size range is wider (10 µm–1 mm) but the criteria were checked for that band.</li>\n\
+<li><b>Geometry consistency, checked at initialization</b> (fmi2ExitInitializationMode fails with a \
+message): fin thickness below the fin pitch, pipe diameter below the fin side, H-fin slot narrower \
+than the pipe, smallest fiber size not above the largest, at most 20 rows.</li>\n\
+<li><b>Thermal diode.</b> A gravity heat pipe carries heat only from the hotter exhaust: when the \
+exhaust is not hotter than the fresh air, or either stream does not flow, Q = 0, never negative.</li>\n\
+<li><b>Blocking.</b> The deposit thickness is capped at half the fin gap; a zone that reaches it is \
+blocked: deposition there stops, blocked_fraction reaches 1 (central windward zone), the host is \
+warned once, and the pressure drop stays finite (the free area never falls below 1 % of the clean \
+one).</li>\n\
+<li><b>Calibration.</b> turbulence_intensity defaults to 0.15 (tube-bank turbulence) so that the \
+paper's 5-h experiment leaves a visible deposit; removal_coefficient sets a time constant of about \
+three days at 3 m/s. Long-term deposits depend on both.</li>\n\
+<li><b>Not reproduced from the paper.</b> The critical velocity falls as d<sup>−5/6</sup> (the closed \
+form), not as the 1.2th power the paper states; the paper's \"about 180,000 kW\" from 250,000 m³/h \
+cooled from 80 to 40 °C is about 3 MW of sensible heat, and the FMU is not calibrated to it.</li>\n\
+</ul>\n";
+
+fn fidelity_section() -> String {
+    let mut html = format!(
+        "<h2 id=\"fidelity\">Fidelity levels</h2>\n<p>Parameter {}: \"model only what a scene \
+         requires\" (MODEL.md §9). All levels share the criteria, the deposit law and the \
+         exchanger; they differ in how fibers and impacts are resolved.</p>\n<table>\n\
+         <tr><th>fidelity</th><th>level</th><th>fibers</th><th>impact map</th><th>rows</th>\
+         <th>use</th></tr>\n",
+        var_link("fidelity")
+    );
+    for (level, name, fibers, map, rows, used) in FIDELITY_LEVELS {
+        html.push_str(&format!(
+            "<tr><td>{level}</td><td>{name}</td><td>{fibers}</td><td>{map}</td><td>{rows}</td>\
+             <td>{used}</td></tr>\n"
+        ));
+    }
+    html.push_str("</table>\n");
+    html
+}
+
+/// The scene switches: every Boolean parameter, with its start value and what it changes.
+fn switches_section() -> String {
+    let mut html = String::from(
+        "<h2 id=\"switches\">Scene switches</h2>\n<p>Boolean parameters; a switch that is off costs \
+         nothing and is the model without the feature.</p>\n<table>\n<tr><th>switch</th>\
+         <th>default</th><th>what it changes</th></tr>\n",
+    );
+    for v in scene_switches() {
+        let text = SCENE_SWITCHES
+            .iter()
+            .find(|(name, _)| *name == v.name)
+            .map(|(_, text)| *text)
+            .unwrap_or("");
+        html.push_str(&format!(
+            "<tr><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            var_link(v.name),
+            start(v),
+            text
+        ));
+    }
+    html.push_str("</table>\n");
+    html
+}
+
+/// The Boolean parameters of the variable table (the scene switches).
+pub fn scene_switches() -> impl Iterator<Item = &'static Variable> {
+    VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Parameter && v.base_type() == BaseType::Boolean)
+}
+
+fn sources_section() -> String {
+    let mut html = String::from(
+        "<h2 id=\"sources\">Equations and sources</h2>\n<p>\"Pan et al.\" is the paper this model \
+         follows; MODEL.md sections are the project's physics reference, which writes the paper's \
+         criteria out in closed form and names every closure.</p>\n<table>\n\
+         <tr><th>topic</th><th>what the FMU computes</th><th>source</th></tr>\n",
+    );
+    for (topic, what, source) in SOURCES {
+        html.push_str(&format!(
+            "<tr><td>{topic}</td><td>{what}</td><td>{source}</td></tr>\n"
+        ));
+    }
+    html.push_str("</table>\n");
     html
 }
 
@@ -160,8 +434,13 @@ mod tests {
         let table = readme_table();
         for v in VARIABLES {
             assert_eq!(
-                html.matches(&format!("<code>{}</code>", v.name)).count(),
+                html.matches(&format!("<tr id=\"var-{}\">", v.name)).count(),
                 1,
+                "{}",
+                v.name
+            );
+            assert!(
+                html.contains(&format!("<code>{}</code>", v.name)),
                 "{}",
                 v.name
             );
@@ -173,6 +452,142 @@ mod tests {
             );
         }
         assert_eq!(table.lines().count(), VARIABLES.len() + 2);
+    }
+
+    #[test]
+    fn the_page_documents_levels_switches_validity_and_sources() {
+        let html = index_html();
+        for id in [
+            "model",
+            "interface",
+            "fidelity",
+            "switches",
+            "validity",
+            "sources",
+            "inputs",
+            "outputs",
+            "parameters",
+        ] {
+            assert_eq!(html.matches(&format!(" id=\"{id}\"")).count(), 1, "{id}");
+            assert!(html.contains(&format!("href=\"#{id}\"")), "{id}");
+        }
+        // every level of the fidelity parameter, by number and name
+        let fidelity = VARIABLES.iter().find(|v| v.name == "fidelity").unwrap();
+        let levels: Vec<u8> = FIDELITY_LEVELS.iter().map(|l| l.0).collect();
+        let (lo, hi) = (fidelity.min.unwrap() as u8, fidelity.max.unwrap() as u8);
+        assert_eq!(levels, (lo..=hi).collect::<Vec<_>>());
+        for (level, name, ..) in FIDELITY_LEVELS {
+            assert!(
+                html.contains(&format!("<tr><td>{level}</td><td>{name}</td>")),
+                "{name}"
+            );
+        }
+        for name in ["lumped", "zonal", "resolved"] {
+            assert!(html.contains(name), "{name}");
+        }
+        // every Boolean parameter is a documented scene switch, and every documented one exists
+        let switches: Vec<&str> = scene_switches().map(|v| v.name).collect();
+        assert_eq!(switches.len(), SCENE_SWITCHES.len());
+        for name in &switches {
+            assert!(
+                SCENE_SWITCHES.iter().any(|(n, _)| n == name),
+                "scene switch {name} has no entry in SCENE_SWITCHES"
+            );
+            assert!(
+                html.contains(&format!("<tr><td>{}</td>", var_link(name))),
+                "{name}"
+            );
+        }
+        for name in [
+            "deposit_removal",
+            "gravity_settling",
+            "extended_tangential",
+            "condensation",
+        ] {
+            assert!(switches.contains(&name), "{name}");
+        }
+        for needle in [
+            "0–200 °C",
+            "Table 1",
+            "checked at initialization",
+            "Thermal diode",
+            "Blocking",
+            "d<sup>−5/6</sup>",
+            "180,000 kW",
+            "MODEL.md §1",
+            "MODEL.md §9",
+            "Pan et al. eq. 6–8",
+            "Briggs &amp; Young",
+            "Schmidt",
+            "Robinson &amp; Briggs",
+            "Israel &amp; Rosner",
+            "Kern &amp; Seaton",
+            "Hyland &amp; Wexler",
+            "Braun, Klein &amp; Mitchell",
+        ] {
+            assert!(html.contains(needle), "{needle}");
+        }
+    }
+
+    #[test]
+    fn every_internal_link_has_a_target() {
+        let html = index_html();
+        for part in html.split("href=\"#").skip(1) {
+            let target = &part[..part.find('"').unwrap()];
+            assert_eq!(
+                html.matches(&format!(" id=\"{target}\"")).count(),
+                1,
+                "#{target}"
+            );
+        }
+    }
+
+    /// The page is well formed: every element but the void ones is closed, in order; no stray
+    /// `<`, `>` or `&` in text.
+    #[test]
+    fn the_page_is_well_formed_html() {
+        let html = index_html();
+        let body = html.strip_prefix("<!DOCTYPE html>\n").expect("doctype");
+        let mut stack: Vec<String> = Vec::new();
+        let mut rest = body;
+        while let Some(open) = rest.find('<') {
+            let text = &rest[..open];
+            assert!(
+                !text.contains('>'),
+                "stray > before {:?}",
+                &rest[open..][..40]
+            );
+            check_entities(text);
+            let close = rest[open..].find('>').expect("unclosed tag") + open;
+            let tag = &rest[open + 1..close];
+            assert!(!tag.contains('<'), "< inside a tag: {tag}");
+            if let Some(name) = tag.strip_prefix('/') {
+                assert_eq!(stack.pop().as_deref(), Some(name), "closing </{name}>");
+            } else {
+                let name: String = tag
+                    .chars()
+                    .take_while(|c| c.is_ascii_alphanumeric())
+                    .collect();
+                assert!(!name.is_empty(), "tag {tag:?}");
+                assert_eq!(tag.matches('"').count() % 2, 0, "quotes in {tag}");
+                if name != "meta" && name != "br" {
+                    stack.push(name);
+                }
+            }
+            rest = &rest[close + 1..];
+        }
+        assert!(rest.trim().is_empty());
+        assert!(stack.is_empty(), "unclosed {stack:?}");
+    }
+
+    fn check_entities(text: &str) {
+        for part in text.split('&').skip(1) {
+            let entity = &part[..part.find(';').expect("& without ;")];
+            assert!(
+                ["amp", "lt", "gt", "quot"].contains(&entity),
+                "entity &{entity};"
+            );
+        }
     }
 
     #[test]
