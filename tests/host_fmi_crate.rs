@@ -1,0 +1,190 @@
+//! A second, independent host: the `fmi` crate (rust-fmi's import side) loads the built archive
+//! target/fmu/FoulingHeatExchanger.fmu (unzips it, reads modelDescription.xml with its own
+//! schema, finds the value references by name there) and runs the cross-host scenario
+//! tests/data/hosts_scenario.csv: gas velocity and temperature held constant between
+//! communication points and changed every 30 min, 2 h at 60-s steps. It checks the run against
+//! the raw host over the test cdylib (same outputs within round-off) and writes its outputs to
+//! target/hosts/fmi_crate.csv, which tests/python/test_hosts.py compares with fmpy and fmi-sim.
+//!
+//! A missing archive is built (`cargo run --release -p fmu_build`), never skipped.
+
+mod abi_common;
+
+use abi_common::host::{output_refs, Fmu, OK};
+use fmi::fmi2::import::Fmi2Import;
+use fmi::fmi2::instance::{CoSimulation, Common};
+use fmi::traits::FmiImport;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const STEP: f64 = 60.0;
+const STOP: f64 = 7200.0;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The archive, built when missing.
+fn fmu_path() -> PathBuf {
+    let path = root().join("target/fmu/FoulingHeatExchanger.fmu");
+    if !path.is_file() {
+        let status = Command::new(env!("CARGO"))
+            .args(["run", "--release", "-p", "fmu_build"])
+            .current_dir(root())
+            .status()
+            .expect("cargo run -p fmu_build");
+        assert!(status.success(), "fmu_build failed");
+    }
+    assert!(
+        path.is_file(),
+        "{} missing after `cargo run --release -p fmu_build`",
+        path.display()
+    );
+    path
+}
+
+/// The scenario's breakpoints: (time, [gas_velocity, gas_temperature]), column names.
+fn scenario() -> (Vec<String>, Vec<(f64, Vec<f64>)>) {
+    let text = std::fs::read_to_string(root().join("tests/data/hosts_scenario.csv")).unwrap();
+    let mut lines = text.lines();
+    let names: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .skip(1)
+        .map(String::from)
+        .collect();
+    let rows = lines
+        .map(|line| {
+            let mut cells = line.split(',').map(|c| c.trim().parse::<f64>().unwrap());
+            (cells.next().unwrap(), cells.collect())
+        })
+        .collect();
+    (names, rows)
+}
+
+/// The inputs in force over the step from `t`: the last breakpoint at or before `t` (after a
+/// change at `t`, the new values), as every host applies a step input.
+fn inputs_at(rows: &[(f64, Vec<f64>)], t: f64) -> Vec<f64> {
+    rows.iter()
+        .rev()
+        .find(|(time, _)| *time <= t)
+        .unwrap()
+        .1
+        .clone()
+}
+
+fn steps() -> u32 {
+    (STOP / STEP).round() as u32
+}
+
+/// The scenario through the `fmi` crate: output names and one row per communication point
+/// (time, outputs), from t = 0 (after initialization) to the stop time.
+fn run_fmi_crate() -> (Vec<String>, Vec<Vec<f64>>) {
+    let import: Fmi2Import = fmi::import::from_path(fmu_path()).expect("fmi crate imports the FMU");
+    let md = import.model_description();
+    let vr_of = |name: &str| {
+        md.model_variables
+            .variables
+            .iter()
+            .find(|v| v.name == name)
+            .unwrap_or_else(|| panic!("{name} not in modelDescription.xml"))
+            .value_reference
+    };
+    let outputs: Vec<(String, u32)> = md
+        .model_variables
+        .variables
+        .iter()
+        .filter(|v| format!("{:?}", v.causality).to_lowercase() == "output")
+        .map(|v| (v.name.clone(), v.value_reference))
+        .collect();
+    assert!(outputs.len() >= 15, "{outputs:?}");
+    let (names, rows) = scenario();
+    let input_refs: Vec<u32> = names.iter().map(|n| vr_of(n)).collect();
+    let output_refs: Vec<u32> = outputs.iter().map(|o| o.1).collect();
+
+    let mut inst = import
+        .instantiate_cs("fmi_crate", false, false)
+        .expect("instantiate");
+    Common::setup_experiment(&mut inst, None, 0.0, Some(STOP)).unwrap();
+    Common::set_real(&mut inst, &input_refs, &inputs_at(&rows, 0.0)).unwrap();
+    Common::enter_initialization_mode(&mut inst).unwrap();
+    Common::exit_initialization_mode(&mut inst).unwrap();
+    let mut values = vec![0.0; output_refs.len()];
+    let mut record = |inst: &mut _, t: f64, table: &mut Vec<Vec<f64>>| {
+        Common::get_real(inst, &output_refs, &mut values).unwrap();
+        table.push([vec![t], values.clone()].concat());
+    };
+    let mut table = Vec::new();
+    record(&mut inst, 0.0, &mut table);
+    for n in 0..steps() {
+        let t = f64::from(n) * STEP;
+        Common::set_real(&mut inst, &input_refs, &inputs_at(&rows, t)).unwrap();
+        CoSimulation::do_step(&inst, t, f64::from(n + 1) * STEP - t, true).unwrap();
+        record(&mut inst, f64::from(n + 1) * STEP, &mut table);
+    }
+    Common::terminate(&mut inst).unwrap();
+    (outputs.into_iter().map(|o| o.0).collect(), table)
+}
+
+/// The same scenario through the raw host over the test cdylib.
+fn run_raw_host() -> Vec<Vec<f64>> {
+    let (names, rows) = scenario();
+    let input_refs: Vec<u32> = names.iter().map(|n| abi_common::host::vr(n)).collect();
+    let fmu = Fmu::new("raw");
+    assert_eq!(fmu.set_real(&input_refs, &inputs_at(&rows, 0.0)), OK);
+    fmu.initialize(0.0);
+    let mut table = vec![[vec![0.0], fmu.get_real(&output_refs())].concat()];
+    for n in 0..steps() {
+        let t = f64::from(n) * STEP;
+        assert_eq!(fmu.set_real(&input_refs, &inputs_at(&rows, t)), OK);
+        assert_eq!(fmu.do_step(t, f64::from(n + 1) * STEP - t), OK);
+        table.push([vec![f64::from(n + 1) * STEP], fmu.get_real(&output_refs())].concat());
+    }
+    table
+}
+
+fn write_csv(path: &Path, names: &[String], table: &[Vec<f64>]) {
+    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+    let mut text = format!("time,{}\n", names.join(","));
+    for row in table {
+        let cells: Vec<String> = row.iter().map(|x| format!("{x:e}")).collect();
+        text.push_str(&cells.join(","));
+        text.push('\n');
+    }
+    std::fs::write(path, text).unwrap();
+}
+
+#[test]
+fn the_fmi_crate_runs_the_scenario_like_the_raw_host() {
+    let (names, by_fmi_crate) = run_fmi_crate();
+    let by_raw_host = run_raw_host();
+    let raw_names: Vec<&str> = output_refs()
+        .iter()
+        .map(|&vr| {
+            fouling_heat_exchanger::variables::by_value_reference(vr)
+                .unwrap()
+                .name
+        })
+        .collect();
+    assert_eq!(names, raw_names, "same outputs, same order");
+    assert_eq!(by_fmi_crate.len(), steps() as usize + 1);
+    for (a, b) in by_fmi_crate.iter().zip(&by_raw_host) {
+        for (j, (x, y)) in a.iter().zip(b).enumerate() {
+            // The archive holds the release build, the raw host loads the test build: round-off.
+            let tolerance = 1e-12 * x.abs().max(y.abs()) + 1e-300;
+            assert!(
+                (x - y).abs() <= tolerance,
+                "t = {}, column {j}: {x} vs {y}",
+                a[0]
+            );
+        }
+    }
+    let deposited = by_fmi_crate.last().unwrap()[1];
+    assert!(deposited > 0.0, "the scenario deposits fibers");
+    write_csv(
+        &root().join("target/hosts/fmi_crate.csv"),
+        &names,
+        &by_fmi_crate,
+    );
+}
