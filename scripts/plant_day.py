@@ -38,7 +38,9 @@ Writes into --out (default out/), <name> = plant_day for one day, plant_<N>d oth
               recovered_heat_kW, recovered_heat_clean_kW, deposited_mass_kg,
               deposited_mass_center_kg, blocked_fraction, pressure_drop_Pa,
               recovered_energy_kWh, recovered_energy_clean_kWh, energy_lost_kWh
-  <name>.png  inputs, recovered heat (fouled and clean), deposit, energy lost over time
+  <name>.png  inputs, recovered heat (fouled and clean), deposit, energy lost over time;
+              for more than 3 days per day: energy recovered (fouled, clean), the day's peak
+              deposit, energy lost so far
 
 A progress bar (tqdm, on stderr) follows the simulated time through fmpy's step_finished callback;
 it is on by default for more than one day (--progress / --no-progress). A year:
@@ -275,10 +277,11 @@ def write_csv(path: Path, table: dict) -> None:
 
 
 def plot(path: Path, table: dict, title: str) -> None:
-    h = table["time_h"]
-    days = h[-1] / 24.0
-    x, xlabel = (h, "time (h)") if days <= 3 else (h / 24.0, "time (days)")
-    scale = 1.0 if days <= 3 else 1 / 24.0
+    """Up to 3 days: the time series; longer runs: daily figures (a year of 10-min samples would
+    be a solid block of ink)."""
+    if table["time_h"][-1] > 72.0:
+        return plot_daily(path, table, title)
+    x = table["time_h"]
     fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
     ax = axes[0]
     ax.plot(x, table["gas_velocity_m_s"], label="gas velocity (m/s)")
@@ -301,13 +304,62 @@ def plot(path: Path, table: dict, title: str) -> None:
     ax = axes[3]
     ax.plot(x, table["energy_lost_kWh"], color="C3")
     ax.set_ylabel("energy lost (kWh)")
-    ax.set_xlabel(xlabel)
+    ax.set_xlabel("time (h)")
     for a in axes:
         a.grid(True, alpha=0.3)
         for c in table["clean_at_h"]:
-            a.axvline(c * scale, color="C2", lw=0.8, alpha=0.7)
+            a.axvline(c, color="C2", lw=0.8, alpha=0.7)
     axes[2].text(0.99, 0.95, "green: cleaning", transform=axes[2].transAxes, ha="right",
                  va="top", fontsize=7, color="C2")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def daily(table: dict) -> dict:
+    """Per-day figures: energy recovered (fouled, clean), peak deposit, energy lost so far."""
+    h = table["time_h"]
+    days = int(round(h[-1] / 24.0))
+    ends = [int(np.searchsorted(h, 24.0 * d - 1e-9)) for d in range(days + 1)]
+    e, ec = table["recovered_energy_kWh"], table["recovered_energy_clean_kWh"]
+    return {
+        "day": np.arange(1, days + 1),
+        "energy_kWh": np.array([e[b] - e[a] for a, b in zip(ends, ends[1:])]),
+        "energy_clean_kWh": np.array([ec[b] - ec[a] for a, b in zip(ends, ends[1:])]),
+        "peak_deposit_kg": np.array([table["deposited_mass_kg"][a:b + 1].max()
+                                     for a, b in zip(ends, ends[1:])]),
+        "energy_lost_kWh": np.array([table["energy_lost_kWh"][b] for b in ends[1:]]),
+    }
+
+
+def plot_daily(path: Path, table: dict, title: str) -> None:
+    d = daily(table)
+    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    ax = axes[0]
+    ax.plot(d["day"], d["energy_clean_kWh"], color="0.6", label="clean reference")
+    ax.plot(d["day"], d["energy_kWh"], color="C3", label="fouled")
+    ax.fill_between(d["day"], d["energy_kWh"], d["energy_clean_kWh"], color="C3", alpha=0.2,
+                    label="lost to fouling")
+    ax.set_ylabel("energy recovered per day (kWh)")
+    ax.set_ylim(0, 1.1 * d["energy_clean_kWh"].max())
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=7, loc="lower right")
+    ax = axes[1]
+    ax.plot(d["day"], d["peak_deposit_kg"], color="C1", marker="." if len(d["day"]) < 60 else "")
+    ax.set_ylabel("peak deposit of the day (kg)")
+    ax.set_ylim(0, 1.1 * max(d["peak_deposit_kg"].max(), 1e-6))
+    n = len(table["clean_at_h"])
+    ax.text(0.99, 0.05, f"{n} cleaning(s)" + (" (green)" if n <= 60 else ""),
+            transform=ax.transAxes, ha="right", va="bottom", fontsize=7, color="C2")
+    ax = axes[2]
+    ax.plot(d["day"], d["energy_lost_kWh"], color="C3")
+    ax.set_ylabel("energy lost so far (kWh)")
+    ax.set_xlabel("day")
+    for a in axes:
+        a.grid(True, alpha=0.3)
+        if n <= 60:
+            for c in table["clean_at_h"]:
+                a.axvline(c / 24.0 + 1.0, color="C2", lw=0.8, alpha=0.7)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

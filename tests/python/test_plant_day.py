@@ -5,7 +5,8 @@
 - heat recovers after it: the fraction of the clean reference's heat lost to fouling right after the
   restart is far below the one just before the stop, and the deposit grows again afterwards;
 - the energy lost to fouling is positive and equals clean - fouled recovered_energy;
-- the CSV has the documented columns; the progress bar reaches the end when asked for.
+- the CSV has the documented columns; the progress bar reaches the end when asked for;
+- the daily figures of multi-day runs add up to the totals.
 """
 
 import csv
@@ -77,16 +78,30 @@ def test_the_clean_reference_has_no_deposit(fmu_path, day):
 
 
 def test_script_writes_the_documented_table_with_progress(fmu_path, tmp_path, capsys):
-    assert plant_day.main(["--fmu", str(fmu_path), "--out", str(tmp_path), "--days", "2",
+    # 4 days: beyond 3 days the plot shows daily figures
+    assert plant_day.main(["--fmu", str(fmu_path), "--out", str(tmp_path), "--days", "4",
                            "--step", "600", "--progress"]) == 0
     err = capsys.readouterr().err
-    assert "96/96 h" in err  # the progress bar ran to the end of both runs (2 x 48 h)
-    with (tmp_path / "plant_2d.csv").open() as f:
+    assert "192/192 h" in err  # the progress bar ran to the end of both runs (2 x 96 h)
+    with (tmp_path / "plant_4d.csv").open() as f:
         rows = list(csv.reader(f))
     assert rows[0] == plant_day.COLUMNS
     for col in plant_day.COLUMNS:
         assert col in plant_day.__doc__
-    assert len(rows) - 1 == 2 * 24 * 6 + 1
-    assert (tmp_path / "plant_2d.png").stat().st_size > 10_000
+    assert len(rows) - 1 == 4 * 24 * 6 + 1
+    assert (tmp_path / "plant_4d.png").stat().st_size > 10_000
     last = dict(zip(rows[0], rows[-1]))
     assert float(last["energy_lost_kWh"]) > 0
+
+
+def test_daily_figures_add_up(fmu_path):
+    table = plant_day.scenario(fmu_path, days=3, step=600.0)
+    d = plant_day.daily(table)
+    assert list(d["day"]) == [1, 2, 3]
+    assert d["energy_kWh"].sum() == pytest.approx(table["recovered_energy_kWh"][-1], rel=1e-12)
+    assert d["energy_clean_kWh"].sum() == pytest.approx(
+        table["recovered_energy_clean_kWh"][-1], rel=1e-12)
+    assert d["energy_lost_kWh"][-1] == table["energy_lost_kWh"][-1]
+    # the days repeat: a cleaned exchanger each day, the same profile, day 2 = day 3
+    assert d["energy_kWh"][2] == pytest.approx(d["energy_kWh"][1], rel=1e-6)
+    assert np.all(d["peak_deposit_kg"] > 1.0)
