@@ -1,8 +1,12 @@
 //! A second, independent host: the `fmi` crate (rust-fmi's import side) loads the built archive
 //! target/fmu/FoulingHeatExchanger.fmu (unzips it, reads modelDescription.xml with its own
 //! schema, finds the value references by name there) and runs the cross-host scenario
-//! tests/data/hosts_scenario.csv: gas velocity and temperature held constant between
-//! communication points and changed every 30 min, 2 h at 60-s steps. It checks the run against
+//! tests/data/hosts_scenario.csv: gas velocity and temperature changed every 30 min, 2 h at 60-s
+//! steps. Each change spans one communication interval (a breakpoint at t and the new value at
+//! t + 60 s, no two rows at one time): hosts disagree on which side of a jump they apply at the
+//! jump (fmpy the value after it, fmi-sim 0.7 the value before), but every host samples a ramp's
+//! ends alike, and the FMU holds each sample over its step. The values are binary-exact, so
+//! interpolating at a breakpoint gives the breakpoint's value. It checks the run against
 //! the raw host over the test cdylib (same outputs within round-off) and writes its outputs to
 //! target/hosts/fmi_crate.csv, which tests/python/test_hosts.py compares with fmpy and fmi-sim.
 //!
@@ -63,8 +67,8 @@ fn scenario() -> (Vec<String>, Vec<(f64, Vec<f64>)>) {
     (names, rows)
 }
 
-/// The inputs in force over the step from `t`: the last breakpoint at or before `t` (after a
-/// change at `t`, the new values), as every host applies a step input.
+/// The inputs sampled at the communication point `t`: every `t` of the scenario is a breakpoint,
+/// or lies between two breakpoints with equal values.
 fn inputs_at(rows: &[(f64, Vec<f64>)], t: f64) -> Vec<f64> {
     rows.iter()
         .rev()
