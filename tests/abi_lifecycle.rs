@@ -10,8 +10,10 @@
 //! per cycle. `LIFECYCLE_CYCLES` changes the count (e.g. 200 under valgrind).
 //!
 //! Leak check under valgrind (README, "Host trust"):
-//! `LIFECYCLE_CYCLES=200 valgrind --leak-check=full --error-exitcode=1
-//! target/debug/deps/abi_lifecycle-<hash>` (cargo test --test abi_lifecycle --no-run names it).
+//! `LIFECYCLE_CYCLES=200 valgrind --leak-check=full --errors-for-leak-kinds=definite
+//! --error-exitcode=1 target/debug/deps/abi_lifecycle-<hash> --test-threads=1` (`cargo test
+//! --test abi_lifecycle --no-run` names the binary). Under valgrind the RSS bounds are not
+//! checked (memcheck's quarantine of freed blocks grows RSS); its leak summary is the check.
 
 mod abi_common;
 
@@ -64,6 +66,11 @@ fn rerun(fmu: &Fmu, i: u32) -> Vec<f64> {
     fmu.get_real(&[vr("deposited_mass")])
 }
 
+/// Whether valgrind runs this process (it preloads its vgpreload_*.so).
+fn under_valgrind() -> bool {
+    std::env::var("LD_PRELOAD").is_ok_and(|p| p.contains("vgpreload"))
+}
+
 fn mib(bytes: u64) -> f64 {
     bytes as f64 / f64::from(1 << 20)
 }
@@ -101,6 +108,11 @@ fn many_lifecycles_and_reruns_do_not_grow_memory() {
         n / 5,
         (after_reruns as i64 - after_warm_reruns as i64) / 1024,
     );
+    if under_valgrind() {
+        // Memcheck keeps freed blocks in quarantine (--freelist-vol) and pads every block: RSS
+        // says nothing there; its leak summary does.
+        return;
+    }
     assert!(
         after_cycles <= before + GROWTH_LIMIT,
         "{n} lifecycles grew RSS from {before} to {after_cycles} bytes"
