@@ -105,6 +105,24 @@ fn timed<T>(what: impl FnOnce() -> String, call: impl FnOnce() -> T) -> T {
     result
 }
 
+/// `p`, or NULL when `null` (a NULL argument on purpose).
+fn or_null<T>(p: *const T, null: bool) -> *const T {
+    if null {
+        std::ptr::null()
+    } else {
+        p
+    }
+}
+
+/// [`or_null`] for out pointers.
+fn or_null_mut<T>(p: *mut T, null: bool) -> *mut T {
+    if null {
+        std::ptr::null_mut()
+    } else {
+        p
+    }
+}
+
 // ---- the oracle -------------------------------------------------------------------------------
 
 /// The states of the standard's co-simulation state machine an instance can be in.
@@ -492,11 +510,7 @@ impl Case<'_> {
         let n = vrs.len();
         let null_refs = n > 0 && self.rng.chance(0.05);
         let null_values = n > 0 && self.rng.chance(0.05);
-        let vr_ptr = if null_refs {
-            std::ptr::null()
-        } else {
-            vrs.as_ptr()
-        };
+        let vr_ptr = or_null(vrs.as_ptr(), null_refs);
         let mut reals = vec![f64::NAN; n];
         let mut ints = vec![-7; n];
         let (name, status) = timed(
@@ -505,30 +519,18 @@ impl Case<'_> {
             || unsafe {
                 match base {
                     BaseType::Real => {
-                        let p = if null_values {
-                            std::ptr::null_mut()
-                        } else {
-                            reals.as_mut_ptr()
-                        };
+                        let p = or_null_mut(reals.as_mut_ptr(), null_values);
                         ("fmi2GetReal", lib().fmi2GetReal(self.c(), vr_ptr, n, p))
                     }
                     BaseType::Integer => {
-                        let p = if null_values {
-                            std::ptr::null_mut()
-                        } else {
-                            ints.as_mut_ptr()
-                        };
+                        let p = or_null_mut(ints.as_mut_ptr(), null_values);
                         (
                             "fmi2GetInteger",
                             lib().fmi2GetInteger(self.c(), vr_ptr, n, p),
                         )
                     }
                     _ => {
-                        let p = if null_values {
-                            std::ptr::null_mut()
-                        } else {
-                            ints.as_mut_ptr()
-                        };
+                        let p = or_null_mut(ints.as_mut_ptr(), null_values);
                         (
                             "fmi2GetBoolean",
                             lib().fmi2GetBoolean(self.c(), vr_ptr, n, p),
@@ -590,41 +592,25 @@ impl Case<'_> {
             .collect();
         let null_refs = n > 0 && self.rng.chance(0.05);
         let null_values = n > 0 && self.rng.chance(0.05);
-        let vr_ptr = if null_refs {
-            std::ptr::null()
-        } else {
-            vrs.as_ptr()
-        };
+        let vr_ptr = or_null(vrs.as_ptr(), null_refs);
         let (name, status) = timed(
             || format!("set {base:?} {vrs:?} {reals:?} {ints:?}"),
             // SAFETY: live instance; arrays of n elements, or NULL on purpose.
             || unsafe {
                 match base {
                     BaseType::Real => {
-                        let p = if null_values {
-                            std::ptr::null()
-                        } else {
-                            reals.as_ptr()
-                        };
+                        let p = or_null(reals.as_ptr(), null_values);
                         ("fmi2SetReal", lib().fmi2SetReal(self.c(), vr_ptr, n, p))
                     }
                     BaseType::Integer => {
-                        let p = if null_values {
-                            std::ptr::null()
-                        } else {
-                            ints.as_ptr()
-                        };
+                        let p = or_null(ints.as_ptr(), null_values);
                         (
                             "fmi2SetInteger",
                             lib().fmi2SetInteger(self.c(), vr_ptr, n, p),
                         )
                     }
                     _ => {
-                        let p = if null_values {
-                            std::ptr::null()
-                        } else {
-                            ints.as_ptr()
-                        };
+                        let p = or_null(ints.as_ptr(), null_values);
                         (
                             "fmi2SetBoolean",
                             lib().fmi2SetBoolean(self.c(), vr_ptr, n, p),
@@ -697,11 +683,7 @@ impl Case<'_> {
             ptrs[0] = std::ptr::null();
         }
         let null_array = !ptrs.is_empty() && self.rng.chance(0.05);
-        let array = if null_array {
-            std::ptr::null()
-        } else {
-            ptrs.as_ptr()
-        };
+        let array = or_null(ptrs.as_ptr(), null_array);
         let on = self.rng.below(2) as c_int;
         // SAFETY: live instance; array of ptrs.len() strings (or NULL on purpose).
         let status = unsafe { lib().fmi2SetDebugLogging(self.c(), on, ptrs.len(), array) };

@@ -116,13 +116,7 @@ fn model_exchange_and_empty_name_give_null() {
 #[test]
 fn missing_callbacks_or_logger_give_null() {
     let guid = CString::new(variables::guid()).unwrap();
-    let no_logger = f::fmi2CallbackFunctions {
-        logger: None,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: std::ptr::null_mut(),
-    };
+    let no_logger = no_logger();
     // SAFETY: valid strings; NULL or valid callbacks.
     unsafe {
         let c = lib().fmi2Instantiate(

@@ -34,9 +34,7 @@ fn continues_bit_for_bit(fidelity: i32, steps: u32) {
     assert_eq!(fmu.set_state(state), OK);
     assert_eq!(continuation(&fmu, 180.0, steps), expected, "get/set");
 
-    let (status, restored) = fmu.deserialize(&bytes);
-    assert_eq!(status, OK, "{:?}", fmu.messages());
-    assert_eq!(fmu.set_state(restored), OK);
+    let restored = fmu.restore(&bytes);
     assert_eq!(
         continuation(&fmu, 180.0, steps),
         expected,
@@ -44,9 +42,7 @@ fn continues_bit_for_bit(fidelity: i32, steps: u32) {
     );
 
     let fresh = Fmu::new("fresh");
-    let (status, in_fresh) = fresh.deserialize(&bytes);
-    assert_eq!(status, OK, "{:?}", fresh.messages());
-    assert_eq!(fresh.set_state(in_fresh), OK);
+    let in_fresh = fresh.restore(&bytes);
     assert_eq!(
         continuation(&fresh, 180.0, steps),
         expected,

@@ -8,7 +8,6 @@
 mod abi_common;
 
 use abi_common::host::*;
-use fmi_sys::fmi2 as f;
 use fouling_heat_exchanger::fmi2::LOG_CATEGORIES;
 use fouling_heat_exchanger::variables;
 use std::ffi::{c_int, CString};
@@ -101,13 +100,7 @@ fn noisy_run() -> Vec<Fmu> {
     }
     assert!(instantiate("x", CO_SIMULATION, "{wrong}").is_err());
     assert!(instantiate("", CO_SIMULATION, &guid).is_err());
-    let no_logger = f::fmi2CallbackFunctions {
-        logger: None,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: std::ptr::null_mut(),
-    };
+    let no_logger = no_logger();
     let guid_c = CString::new(guid).unwrap();
     // SAFETY: valid strings and callbacks; the instance (if any) would be freed at once.
     unsafe {

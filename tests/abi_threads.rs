@@ -81,9 +81,7 @@ fn level_2_in_4_threads_from_one_initialization() {
     template.free_state(state);
     concurrent_equals_sequential(4, 0.0, 10, |i| {
         let fmu = Fmu::new(&format!("level2_{i}"));
-        let (status, copy) = fmu.deserialize(&bytes);
-        assert_eq!(status, OK);
-        assert_eq!(fmu.set_state(copy), OK);
+        let copy = fmu.restore(&bytes);
         fmu.free_state(copy);
         fmu
     });

@@ -117,6 +117,17 @@ pub struct Fmu {
 // SAFETY: an FMI instance may be used from any thread as long as one thread at a time does.
 unsafe impl Send for Fmu {}
 
+/// Callbacks without a logger (fmi2Instantiate must refuse them).
+pub fn no_logger() -> f::fmi2CallbackFunctions {
+    f::fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
+    }
+}
+
 pub fn callbacks(log: &Log) -> Box<f::fmi2CallbackFunctions> {
     Box::new(f::fmi2CallbackFunctions {
         logger: recording_logger(),
@@ -294,6 +305,14 @@ impl Fmu {
             assert_eq!(status, OK);
             bytes
         }
+    }
+
+    /// Deserializes `bytes` (which must be accepted) and restores the state; returns it.
+    pub fn restore(&self, bytes: &[u8]) -> f::fmi2FMUstate {
+        let (status, state) = self.deserialize(bytes);
+        assert_eq!(status, OK, "{:?}", self.messages());
+        assert_eq!(self.set_state(state), OK);
+        state
     }
 
     pub fn deserialize(&self, bytes: &[u8]) -> (f::fmi2Status, f::fmi2FMUstate) {
