@@ -13,8 +13,8 @@ use super::types::{
     fmi2Component, fmi2Discard, fmi2Error, fmi2Fatal, fmi2OK, fmi2Status, fmi2Warning,
 };
 use std::cell::{Cell, RefCell};
-use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::Once;
+use std::panic::{catch_unwind, AssertUnwindSafe, PanicHookInfo};
+use std::sync::{Once, OnceLock};
 
 /// The statuses a call of this FMU can end with (never fmi2Pending: no asynchronous steps).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -200,21 +200,34 @@ thread_local! {
     static PANIC_MESSAGE: RefCell<Option<String>> = const { RefCell::new(None) };
 }
 
-/// Installs, once per process, a panic hook that records the message of a panic inside
-/// [`catch_panic`] instead of printing it to stderr, and defers to the previous hook elsewhere.
-/// The hook is the only process-wide item of the FMI layer and it holds no instance data: what it
-/// records is thread-local.
+/// The hook type of `std::panic`.
+type PanicHook = Box<dyn Fn(&PanicHookInfo<'_>) + Sync + Send + 'static>;
+
+/// The hook that was installed before [`panic_hook`] (std's default hook in this library's own
+/// copy of std).
+static PREVIOUS_HOOK: OnceLock<PanicHook> = OnceLock::new();
+
+/// Records the message of a panic inside [`catch_panic`] instead of printing it to stderr, and
+/// defers to the previous hook elsewhere. A fn item, not a closure with a capture: boxed it
+/// allocates nothing, so nothing is lost when a host unloads the library after use (fmpy
+/// dlcloses it after every fmi2FreeInstance; a captured previous hook was 16 bytes lost per
+/// load under valgrind). The previous hook is kept in [`PREVIOUS_HOOK`]; std's default hook is
+/// a fn item too, so that box allocates nothing either.
+fn panic_hook(info: &PanicHookInfo<'_>) {
+    if CATCHING.with(Cell::get) {
+        PANIC_MESSAGE.with(|m| *m.borrow_mut() = Some(info.to_string()));
+    } else if let Some(previous) = PREVIOUS_HOOK.get() {
+        previous(info);
+    }
+}
+
+/// Installs [`panic_hook`] once per process. The hook is the only process-wide item of the FMI
+/// layer and it holds no instance data: what it records is thread-local.
 fn install_panic_hook() {
     static INSTALL: Once = Once::new();
     INSTALL.call_once(|| {
-        let previous = std::panic::take_hook();
-        std::panic::set_hook(Box::new(move |info| {
-            if CATCHING.with(Cell::get) {
-                PANIC_MESSAGE.with(|m| *m.borrow_mut() = Some(info.to_string()));
-            } else {
-                previous(info);
-            }
-        }));
+        let _ = PREVIOUS_HOOK.set(std::panic::take_hook());
+        std::panic::set_hook(Box::new(panic_hook));
     });
 }
 
@@ -292,6 +305,12 @@ mod tests {
         assert_eq!(code, fmi2Warning);
         assert_eq!(category, "logStatusWarning");
         assert_eq!(message, "fmi2EnterInitializationMode: careful");
+    }
+
+    #[test]
+    fn the_boxed_panic_hook_allocates_nothing() {
+        // A Box of a zero-sized value does not allocate (nothing to free at library unload).
+        assert_eq!(std::mem::size_of_val(&panic_hook), 0);
     }
 
     #[test]
