@@ -37,10 +37,9 @@ echo "== FMU build (fails when modelDescription/modelDescription.xml is stale)"
 cargo run --release -p fmu_build -- --check
 
 echo "== cargo test"
-# The ABI host tests load target/debug/libfouling_heat_exchanger.so; `cargo test` builds the
-# library only as an rlib for them, so build the cdylib first (a no-op when it is current).
-cargo build --lib -p fouling_heat_exchanger
-cargo test --workspace
+# In the release profile: it reuses the dependencies the FMU build just compiled (one optimized
+# build instead of two), and the ABI host tests load the cdylib cargo builds next to them.
+cargo test --workspace --release
 
 echo "== pytest"
 .venv/bin/python -m pytest tests/python -q
