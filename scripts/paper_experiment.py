@@ -46,9 +46,14 @@ RECORDED = [
 
 
 def all_inputs(fmu: Path) -> dict:
-    """The experiment's inputs, and every other input of the FMU at its start value."""
+    """The experiment's inputs, and every other Real input of the FMU at its start value (the
+    Boolean `cleaning` input stays at its start, false)."""
     md = read_model_description(str(fmu))
-    values = {v.name: float(v.start) for v in md.modelVariables if v.causality == "input"}
+    values = {
+        v.name: float(v.start)
+        for v in md.modelVariables
+        if v.causality == "input" and v.type == "Real"
+    }
     missing = set(INPUTS) - set(values)
     if missing:
         raise SystemExit(f"the FMU has no input(s) {sorted(missing)}")

@@ -31,17 +31,9 @@ pub struct Parameters {
     pub gravity_settling: bool,
     pub extended_tangential: bool,
     pub condensation: bool,
+    /// Fiber–wall contact properties (paper Table 1, MODEL.md §2–4).
+    pub contact: ContactProperties,
     pub particle_density: f64,
-    pub particle_modulus: f64,
-    pub particle_poisson_ratio: f64,
-    pub wall_modulus: f64,
-    pub wall_poisson_ratio: f64,
-    pub friction_coefficient: f64,
-    pub damping_factor: f64,
-    pub approach_adhesion_energy: f64,
-    pub separation_adhesion_energy: f64,
-    pub shape_exponent: f64,
-    pub contact_time_coefficient: f64,
     pub aspect_ratio: f64,
     pub particle_size_min: f64,
     pub particle_size_max: f64,
@@ -264,18 +256,7 @@ impl Model {
             })
         };
         Ok(ExchangerDesign {
-            contact: ContactProperties {
-                particle_modulus: p.particle_modulus,
-                particle_poisson_ratio: p.particle_poisson_ratio,
-                wall_modulus: p.wall_modulus,
-                wall_poisson_ratio: p.wall_poisson_ratio,
-                friction_coefficient: p.friction_coefficient,
-                damping_factor: p.damping_factor,
-                approach_adhesion_energy: p.approach_adhesion_energy,
-                separation_adhesion_energy: p.separation_adhesion_energy,
-                shape_exponent: p.shape_exponent,
-                contact_time_coefficient: p.contact_time_coefficient,
-            },
+            contact: p.contact,
             particle_density: p.particle_density,
             aspect_ratio: p.aspect_ratio,
             sizes: SizeDistribution {

@@ -617,8 +617,8 @@ fn zero_adhesion_means_nothing_sticks() {
         for ti in [0.0, 0.15, bounds("turbulence_intensity").1] {
             for settling in [false, true] {
                 let mut m = model_at(level, |m| {
-                    m.params.approach_adhesion_energy = 0.0;
-                    m.params.separation_adhesion_energy = 0.0;
+                    m.params.contact.approach_adhesion_energy = 0.0;
+                    m.params.contact.separation_adhesion_energy = 0.0;
                     m.params.turbulence_intensity = ti;
                     m.params.gravity_settling = settling;
                 });
@@ -850,7 +850,7 @@ fn assert_once_per_zone(warnings: &[ModelWarning], context: &str) -> Vec<(String
 fn without_removal_sticky_fibers_block_the_passage_within_a_year() {
     let sticky = |m: &mut Model| {
         m.params.deposit_removal = false;
-        m.params.separation_adhesion_energy = bounds("separation_adhesion_energy").1;
+        m.params.contact.separation_adhesion_energy = bounds("separation_adhesion_energy").1;
     };
     // Level 0 in minute steps, level 1 in hour steps, level 2 in day steps.
     for (level, h) in [(0, 60.0), (1, 3600.0), (2, 86_400.0)] {
@@ -885,7 +885,7 @@ fn zones_blocking_in_the_same_step_are_reported_in_that_step() {
     // day steps each must be reported at the end of the day it blocked in, as hour steps show.
     let sticky = |m: &mut Model| {
         m.params.deposit_removal = false;
-        m.params.separation_adhesion_energy = bounds("separation_adhesion_energy").1;
+        m.params.contact.separation_adhesion_energy = bounds("separation_adhesion_energy").1;
     };
     let mut hourly = model_at(1, sticky);
     let mut daily = hourly.clone();

@@ -72,7 +72,7 @@ fn h_fin_deposits_much_less_than_the_rectangular_fin() {
 fn deposit_never_exceeds_the_dust_that_entered() {
     // Sticky fibers (huge separation adhesion): nearly everything that hits a collector stays.
     let mut model = model_with(|m| {
-        m.params.separation_adhesion_energy = 5.0;
+        m.params.contact.separation_adhesion_energy = 5.0;
         m.params.tube_rows = 20;
     });
     run(&mut model, FIVE_HOURS, 3600.0);
@@ -230,8 +230,8 @@ fn defaults_are_calibrated_to_the_papers_experiment() {
     // gram in 5 h, almost all of it on the central windward zone, and the H fin a third of it.
     let defaults = Model::new();
     assert_eq!(defaults.params.turbulence_intensity, 0.15);
-    assert_eq!(defaults.params.separation_adhesion_energy, 0.5);
-    assert_eq!(defaults.params.approach_adhesion_energy, 0.05);
+    assert_eq!(defaults.params.contact.separation_adhesion_energy, 0.5);
+    assert_eq!(defaults.params.contact.approach_adhesion_energy, 0.05);
     let mut rectangular = model_with(|_| {});
     let mut h_fin = model_with(|m| m.params.fin_type = 2);
     run(&mut rectangular, FIVE_HOURS, 60.0);

@@ -5,7 +5,7 @@ use super::particle::{shape_correction, Particle};
 use std::f64::consts::PI;
 
 /// Elastic, frictional and adhesive properties of the fiber–wall pair (paper Table 1, MODEL.md §2).
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ContactProperties {
     /// Fiber relaxation modulus E₁, Pa.
     pub particle_modulus: f64,
