@@ -12,7 +12,6 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 OUT = pathlib.Path(__file__).resolve().parent.parent / "out"
-FLOOR = 1e-9  # the reference itself has error 0; draw it at the floor so log axes can show it
 
 
 def main() -> int:
@@ -25,18 +24,19 @@ def main() -> int:
          ("err_energy_day", "recovered energy, 24-h varying exhaust")],
     ):
         for level in ("0", "1", "2"):
-            pts = [r for r in rows if r["fidelity"] == level]
+            # the reference itself (error 0 by definition) cannot sit on a log axis
+            pts = [r for r in rows if r["fidelity"] == level and float(r[column]) > 0.0]
             if not pts:
                 continue
             x = [float(r["s_per_simulated_day"]) for r in pts]
-            y = [max(float(r[column]), FLOOR) for r in pts]
+            y = [float(r[column]) for r in pts]
             ax.loglog(x, y, marker=markers[level], linestyle="-", label=f"level {level}")
             for r, xi, yi in zip(pts, x, y):
                 ax.annotate(r["config"].replace(" (default)", "*").replace(" (reference)", " ref"),
                             (xi, yi), fontsize=7, xytext=(3, 3), textcoords="offset points")
         ax.set_title(title)
         ax.set_xlabel("cost: CPU seconds per simulated day (60-s steps)")
-        ax.set_ylabel("relative error vs level-2 reference")
+        ax.set_ylabel("relative error vs level-2 reference (b32 t32)")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend()
     fig.suptitle("FoulingHeatExchanger: speed-accuracy trade (cargo bench --bench speed_accuracy)")
