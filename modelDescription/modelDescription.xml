@@ -133,7 +133,7 @@
     <ScalarVariable name="deposit_thickness" valueReference="116" description="Deposit thickness on the central windward zone (capped at half the fin gap)" causality="output" variability="continuous">
       <Real unit="m" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="blocked_fraction" valueReference="117" description="Fraction of the fin gap closed by the deposit in the central windward zone (1 = blocked)" causality="output" variability="continuous">
+    <ScalarVariable name="blocked_fraction" valueReference="117" description="Largest fraction of a fin gap closed by the deposit, over all zones and rows (1 = a passage is blocked)" causality="output" variability="continuous">
       <Real min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="deposited_mass_front_row" valueReference="118" description="Deposit on the front (first) tube row; rows alike at fidelity 0" causality="output" variability="continuous">

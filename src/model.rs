@@ -484,9 +484,10 @@ impl Model {
             .filter(|&z| self.zone_mass[z] < exchanger.zone_capacity[z])
             .map(|z| op.deposition_rate[z])
             .sum();
-        o.deposit_thickness = state.center_thickness;
+        o.deposit_thickness = state.thickness[CENTER];
         let half_gap = 0.5 * exchanger.design.evaporator.fin_gap();
-        o.blocked_fraction = (state.center_thickness / half_gap).clamp(0.0, 1.0);
+        let thickest = state.thickness.iter().copied().fold(0.0, f64::max);
+        o.blocked_fraction = (thickest / half_gap).clamp(0.0, 1.0);
     }
 
     /// Checks a restored (deserialized) model: its derived exchanger must be the one its own

@@ -298,7 +298,7 @@ pub static VARIABLES: &[Variable] = &[
     output!(116, "deposit_thickness", deposit_thickness, Some("m"), min Some(0.0), max None,
         "Deposit thickness on the central windward zone (capped at half the fin gap)"),
     output!(117, "blocked_fraction", blocked_fraction, None, min Some(0.0), max Some(1.0),
-        "Fraction of the fin gap closed by the deposit in the central windward zone (1 = blocked)"),
+        "Largest fraction of a fin gap closed by the deposit, over all zones and rows (1 = a passage is blocked)"),
     output!(118, "deposited_mass_front_row", deposited_mass_front_row, Some("kg"), min Some(0.0), max None,
         "Deposit on the front (first) tube row; rows alike at fidelity 0"),
     output!(119, "latent_heat", latent_heat, Some("W"), min Some(0.0), max None,

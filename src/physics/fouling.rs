@@ -163,8 +163,8 @@ pub struct HeatState {
     pub balance: HeatBalance,
     /// Area-mean fouling resistance, m²·K/W.
     pub fouling_resistance: f64,
-    /// Largest central-zone deposit thickness over the rows (capped at half the fin gap), m.
-    pub center_thickness: f64,
+    /// Largest deposit thickness over the rows, per zone (capped at half the fin gap), m.
+    pub thickness: [f64; ZONES],
     /// Gas-side pressure drop, Pa.
     pub pressure_drop: f64,
     /// Latent part of the heat rate (condensation switch), W.
@@ -439,7 +439,7 @@ impl FoulingExchanger {
     pub fn heat(&self, op: &OperatingPoint, zone_mass: &[f64]) -> HeatState {
         let d = &self.design;
         let geo = &d.evaporator;
-        let (balance, latent, fouling_resistance, center_thickness) = self.balance(op, zone_mass);
+        let (balance, latent, fouling_resistance, thickness) = self.balance(op, zone_mass);
         let total_area: f64 = self.zone_area.iter().sum::<f64>() * geo.rows as f64;
         let mean_thickness =
             deposit_thickness(zone_mass.iter().sum(), d.deposit_density, total_area);
@@ -447,7 +447,7 @@ impl FoulingExchanger {
         HeatState {
             balance,
             fouling_resistance,
-            center_thickness,
+            thickness,
             pressure_drop: pressure_drop(
                 geo,
                 self.evaporator.constants.friction_pitch_factor,
@@ -465,9 +465,13 @@ impl FoulingExchanger {
         self.balance(op, zone_mass).0.heat_rate
     }
 
-    /// Heat balance, latent part, area-mean fouling resistance (m²·K/W) and the largest central
-    /// deposit thickness (m) at `zone_mass`.
-    fn balance(&self, op: &OperatingPoint, zone_mass: &[f64]) -> (HeatBalance, Latent, f64, f64) {
+    /// Heat balance, latent part, area-mean fouling resistance (m²·K/W) and the largest deposit
+    /// thickness per zone (m) at `zone_mass`.
+    fn balance(
+        &self,
+        op: &OperatingPoint,
+        zone_mass: &[f64],
+    ) -> (HeatBalance, Latent, f64, [f64; ZONES]) {
         let d = &self.design;
         let geo = &d.evaporator;
         let rows = geo.rows;
@@ -480,7 +484,7 @@ impl FoulingExchanger {
             1.0 / rows as f64
         };
         let mut films = [0.0; MAX_ROWS];
-        let (mut mean_resistance, mut center_thickness) = (0.0, 0.0f64);
+        let (mut mean_resistance, mut thickness) = (0.0, [0.0f64; ZONES]);
         for (row, row_mass) in zone_mass.chunks_exact(ZONES).enumerate() {
             let (mut resistance_sum, mut film_sum) = (0.0, 0.0);
             for (z, (&mass, &area)) in row_mass.iter().zip(&self.zone_area).enumerate() {
@@ -489,9 +493,7 @@ impl FoulingExchanger {
                 let r = fouling_resistance(t, d.deposit_conductivity);
                 resistance_sum += area * r;
                 film_sum += area * fouled_film_coefficient(op.gas_film_coefficient, r);
-                if z == CENTER {
-                    center_thickness = center_thickness.max(t);
-                }
+                thickness[z] = thickness[z].max(t);
             }
             films[row] = film_sum / row_area;
             mean_resistance += resistance_sum / row_area;
@@ -506,7 +508,7 @@ impl FoulingExchanger {
         } else {
             (self.dry_rows(op, &films[..rows]), Latent::default())
         };
-        (balance, latent, mean_resistance, center_thickness)
+        (balance, latent, mean_resistance, thickness)
     }
 
     /// Sensible heat balance with the gas-side film coefficient `films` (W/(m²·K)) of each row:
