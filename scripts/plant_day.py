@@ -375,7 +375,7 @@ def summary(table: dict) -> list:
         f"lost to fouling {lost:.2f} kWh ({100 * lost / e_clean:.2f} %)",
         f"deposit at the end {table['deposited_mass_kg'][-1]:.3f} kg, peak "
         f"{table['deposited_mass_kg'].max():.3f} kg, peak blocked fraction "
-        f"{table['blocked_fraction'].max():.3f} (central windward zone)",
+        f"{table['blocked_fraction'].max():.3f} (largest over zones and rows)",
     ]
     for c in table["clean_at_h"][:3]:
         before = np.searchsorted(h, c) - 1
