@@ -309,12 +309,15 @@ impl Case<'_> {
         let hi = v.and_then(|v| v.max).unwrap_or(1e3);
         match self.rng.below(10) {
             0 => self.rng.pick(&[f64::NAN, f64::INFINITY, f64::NEG_INFINITY]),
-            // Not the subnormal 5e-324: as a gas velocity it gives an infinite pressure drop
-            // (Reynolds number 0 in the friction factor, physics::exchanger::pressure_drop),
-            // see `subnormal_gas_velocity_gives_finite_outputs`.
-            1 => self
-                .rng
-                .pick(&[1e308, -1e308, f64::MAX, f64::MIN_POSITIVE, -0.0, 1e-300]),
+            1 => self.rng.pick(&[
+                1e308,
+                -1e308,
+                f64::MAX,
+                f64::MIN_POSITIVE,
+                -0.0,
+                1e-300,
+                5e-324,
+            ]),
             2 => lo - 1.0 - lo.abs(),
             3 => hi + 1.0 + hi.abs(),
             4 => self.rng.pick(&[lo, hi]),
@@ -1127,12 +1130,9 @@ fn seen_count(counts: &[((String, f::fmi2Status), u64)], call: &str, status: f::
 }
 
 /// Found by this fuzzing: a gas velocity of 5e-324 m/s (subnormal, inside the declared [0, 30])
-/// is accepted and the step returns fmi2OK with `pressure_drop` = inf: the Reynolds number
-/// underflows to 0 and `Re^-0.316` is infinite (src/physics/exchanger.rs, `pressure_drop`). The
-/// fix belongs to the physics (e.g. f·V² written as a power of V, finite as V → 0); until then
-/// this test is ignored. Run it with `cargo test --test abi_fuzz -- --ignored`.
+/// gave `pressure_drop` = inf (the Reynolds number underflowed to 0 in `Re^-0.316`). Fixed in
+/// `physics::exchanger::pressure_drop` (f·V² as one power of V); this test keeps it fixed.
 #[test]
-#[ignore = "physics finding: pressure_drop is inf for a subnormal gas velocity"]
 fn subnormal_gas_velocity_gives_finite_outputs() {
     let fmu = Fmu::new("subnormal");
     assert_eq!(fmu.set_real(&[vr("gas_velocity")], &[5e-324]), OK);

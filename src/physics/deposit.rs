@@ -57,8 +57,8 @@ pub fn wall_shear_stress(density: f64, velocity: f64, viscosity: f64, fin_depth:
     if velocity <= 0.0 {
         return 0.0;
     }
-    let reynolds = density * velocity * fin_depth / viscosity;
-    0.5 * density * velocity * velocity * 1.328 / reynolds.sqrt()
+    // ½ ρ u² · 1.328 (ρ u L/μ)^{−1/2} written as one power of u, finite for any u ≥ 0.
+    0.5 * 1.328 * density * velocity.powf(1.5) * (viscosity / (density * fin_depth)).sqrt()
 }
 
 #[cfg(test)]
@@ -101,6 +101,18 @@ mod tests {
             max_relative = 1e-12
         );
         assert_eq!(kern_seaton_step(0.0, 1e-6, 1e-3, f64::MAX), 1e-3);
+    }
+
+    #[test]
+    fn wall_shear_is_the_blasius_mean_and_finite_at_subnormal_speeds() {
+        let (rho, u, mu, l) = (1.0, 5.9, 2.1e-5, 0.06);
+        let re: f64 = rho * u * l / mu;
+        assert_relative_eq!(
+            wall_shear_stress(rho, u, mu, l),
+            0.5 * rho * u * u * 1.328 / re.sqrt(),
+            max_relative = 1e-12
+        );
+        assert!(wall_shear_stress(rho, 5e-324, mu, l).is_finite());
     }
 
     #[test]

@@ -292,9 +292,10 @@ pub fn pressure_drop(
     if max_velocity <= 0.0 {
         return 0.0;
     }
-    let reynolds = density * max_velocity * geometry.tube_diameter / viscosity;
-    let friction = friction_pitch_factor * reynolds.powf(-0.316);
-    geometry.rows as f64 * friction * 0.5 * density * max_velocity * max_velocity
+    // f ½ ρ V² with f ∝ Re^{−0.316} written as one power of V (finite as V → 0, also subnormal).
+    let reynolds_per_velocity = density * geometry.tube_diameter / viscosity;
+    let friction_per_velocity = friction_pitch_factor * reynolds_per_velocity.powf(-0.316);
+    geometry.rows as f64 * friction_per_velocity * 0.5 * density * max_velocity.powf(2.0 - 0.316)
 }
 
 #[cfg(test)]
@@ -375,6 +376,25 @@ mod tests {
         assert!(bank(FinType::H).fin_area() < g.fin_area());
         assert!(g.free_area_ratio(0.0) > g.free_area_ratio(1e-3));
         assert!(g.free_area_ratio(1.0) > 0.0);
+    }
+
+    #[test]
+    fn pressure_drop_is_finite_down_to_subnormal_velocities() {
+        let g = bank(FinType::Rectangular);
+        let k = BankConstants::of(&g).friction_pitch_factor;
+        for v in [5e-324, 1e-300, 1e-6, 3.0] {
+            let dp = pressure_drop(&g, k, v, 1.0, 2e-5);
+            assert!(dp.is_finite() && dp >= 0.0, "{v}: {dp}");
+        }
+        let direct = {
+            let re = 1.0 * 5.9 * g.tube_diameter / 2e-5;
+            g.rows as f64 * k * re.powf(-0.316) * 0.5 * 5.9 * 5.9
+        };
+        assert_relative_eq!(
+            pressure_drop(&g, k, 5.9, 1.0, 2e-5),
+            direct,
+            max_relative = 1e-12
+        );
     }
 
     #[test]

@@ -110,16 +110,16 @@ const TABLE_POINTS: usize = 161;
 const TABLE_Q_MIN: f64 = -9.210_340_371_976_184; // ln 1e-4
 const TABLE_Q_MAX: f64 = 9.210_340_371_976_184; // ln 1e4
 
-fn impact_speed_table() -> &'static [f64] {
-    static TABLE: OnceLock<Vec<f64>> = OnceLock::new();
+fn impact_speed_table() -> &'static [f64; TABLE_POINTS] {
+    // A static array, not a heap allocation: hosts that unload the library after every instance
+    // (fmpy does) lose nothing.
+    static TABLE: OnceLock<[f64; TABLE_POINTS]> = OnceLock::new();
     TABLE.get_or_init(|| {
-        (0..TABLE_POINTS)
-            .map(|i| {
-                let q = TABLE_Q_MIN
-                    + (TABLE_Q_MAX - TABLE_Q_MIN) * i as f64 / (TABLE_POINTS - 1) as f64;
-                integrate_impact_speed_ratio(CRITICAL_STOKES + q.exp())
-            })
-            .collect()
+        std::array::from_fn(|i| {
+            let q =
+                TABLE_Q_MIN + (TABLE_Q_MAX - TABLE_Q_MIN) * i as f64 / (TABLE_POINTS - 1) as f64;
+            integrate_impact_speed_ratio(CRITICAL_STOKES + q.exp())
+        })
     })
 }
 
