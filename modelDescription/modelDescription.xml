@@ -109,7 +109,7 @@
     <ScalarVariable name="effectiveness" valueReference="108" description="Exchanger effectiveness Q / (C_min (T_gas,in - T_cold,in))" causality="output" variability="continuous">
       <Real min="0" max="1"/>
     </ScalarVariable>
-    <ScalarVariable name="sticking_fraction" valueReference="109" description="Fraction of impacting particles that stay, central windward zone of the front row" causality="output" variability="continuous">
+    <ScalarVariable name="sticking_fraction" valueReference="109" description="Fraction of the fibers hitting the pipes that stay (central windward zone, front row; mass-weighted over size classes at fidelity &gt;= 1)" causality="output" variability="continuous">
       <Real min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="critical_velocity" valueReference="110" description="Critical normal rebound velocity of the mass-mean particle (MODEL.md 3)" causality="output" variability="continuous">
@@ -121,10 +121,10 @@
     <ScalarVariable name="pressure_drop" valueReference="112" description="Gas-side pressure drop across the tube bank, rising with the deposit" causality="output" variability="continuous">
       <Real unit="Pa" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="impact_velocity" valueReference="113" description="Mean stagnation-line impact speed of the mass-mean particle on the tube front" causality="output" variability="continuous">
+    <ScalarVariable name="impact_velocity" valueReference="113" description="Mean impact speed on the pipe front (mass-mean fiber at fidelity 0, mass-weighted over size classes above)" causality="output" variability="continuous">
       <Real unit="m/s" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="collision_efficiency" valueReference="114" description="Israel-Rosner collision efficiency of the mass-mean particle on a tube" causality="output" variability="continuous">
+    <ScalarVariable name="collision_efficiency" valueReference="114" description="Collision efficiency on a pipe: Israel-Rosner at fidelity 0/1, from trajectories at 2 (mass-weighted over size classes at &gt;= 1)" causality="output" variability="continuous">
       <Real min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="deposition_rate" valueReference="115" description="Current fiber deposition rate in the whole exchanger" causality="output" variability="continuous">
