@@ -19,12 +19,13 @@ if [ ! -x .venv/bin/python ]; then
 fi
 .venv/bin/python -m pip install --quiet --disable-pip-version-check -r tests/python/requirements.txt
 
-# fmi-sim, the third FMU host of tests/python/test_hosts.py (crates.io; a few minutes to build once).
+# fmi-sim, the third FMU host of tests/python/test_hosts.py (crates.io). Built unoptimized: 1.5 min
+# instead of 4.5 min once on a fresh 2-core machine, and it only runs a 2-h scenario.
 # `fmi-sim --version` prints its version in an error message and exits non-zero, hence `|| true`.
 fmi_sim_version=$("${CARGO_HOME:-$HOME/.cargo}/bin/fmi-sim" --version 2>&1 || true)
 if [[ "$fmi_sim_version" != *"fmi-sim 0.7.0"* ]]; then
     echo "== installing fmi-sim 0.7.0 (cargo install)"
-    cargo install fmi-sim --version 0.7.0 --locked --quiet
+    cargo install fmi-sim --version 0.7.0 --locked --quiet --debug
 fi
 
 echo "== cargo fmt --check"
