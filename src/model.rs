@@ -374,14 +374,11 @@ impl Model {
         if !(h.is_finite() && h > 0.0) {
             return Err(ModelError::InvalidStepSize(h));
         }
-        if self.plan.is_none() {
-            return Err(ModelError::NotInitialized);
-        }
+        let exchanger = self.plan.as_ref().ok_or(ModelError::NotInitialized)?;
         if self.inputs.cleaning {
             self.zone_mass.fill(0.0);
             self.blocked_reported.fill(false);
         }
-        let exchanger = self.plan.as_ref().ok_or(ModelError::NotInitialized)?;
         let op = exchanger.operating_point(&self.conditions());
         let start = &self.zone_mass;
         let zones = start.len();

@@ -804,11 +804,7 @@ impl ImpactModel {
         let efficiency = collision_efficiency(self.stokes_length / capture_diameter);
         let impact_speed =
             self.velocity * impact_speed_ratio(self.stokes_length / deceleration_diameter);
-        let criteria = if ex.switches.extended_tangential {
-            extended_criteria(ex, class, &self.gas, self.velocity, impact_speed)
-        } else {
-            class.criteria
-        };
+        let criteria = self.criteria(ex, class, impact_speed);
         let sticking = ballistic_sticking(
             efficiency,
             &criteria,
@@ -820,6 +816,16 @@ impl ImpactModel {
             efficiency,
             impact_speed,
             sticking,
+        }
+    }
+
+    /// The criteria an impact at `impact_speed` (m/s) meets: the class's own, or the extended
+    /// tangential criterion when that switch is on (computed only then).
+    fn criteria(&self, ex: &FoulingExchanger, class: &SizeClass, impact_speed: f64) -> Criteria {
+        if ex.switches.extended_tangential {
+            extended_criteria(ex, class, &self.gas, self.velocity, impact_speed)
+        } else {
+            class.criteria
         }
     }
 
@@ -883,11 +889,7 @@ impl ImpactModel {
         }
         let samples = &samples[..n];
         let impact_speed = self.velocity * samples[0].2;
-        let criteria = if ex.switches.extended_tangential {
-            extended_criteria(ex, class, &self.gas, self.velocity, impact_speed)
-        } else {
-            class.criteria
-        };
+        let criteria = self.criteria(ex, class, impact_speed);
         // Offsets are in units of the map's collector; the window is measured on the map.
         let map_efficiency = samples.iter().map(|s| s.0).fold(0.0, f64::max).max(1e-300);
         let at = |s: f64| -> (f64, f64) {
