@@ -1046,8 +1046,113 @@ fn check_sequence(mut model: Model, steps: &[Step], sub: usize) -> Result<(), Te
     Ok(())
 }
 
+/// The property tests' configuration: `default_cases` cases from a fixed seed, so the suite is
+/// reproducible run to run; `PROPTEST_CASES=<n>` and `PROPTEST_RNG_SEED=<u64>` explore further
+/// (a failure prints its minimal input, to be kept as a fixed regression test below).
+fn property_config(default_cases: u32) -> ProptestConfig {
+    let from_env = ProptestConfig::default();
+    let cases = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default_cases);
+    let rng_seed = match from_env.rng_seed {
+        proptest::test_runner::RngSeed::Random => proptest::test_runner::RngSeed::Fixed(0x5eed),
+        fixed => fixed,
+    };
+    ProptestConfig {
+        cases,
+        rng_seed,
+        failure_persistence: None,
+        ..from_env
+    }
+}
+
+/// One span of constant inputs after a prior step `before`, stepped once and cut at `cuts` (fractions
+/// of the span): deposits, heat and time agree to 1e-9, energy within the Simpson bound.
+fn check_split_span(
+    before: &Step,
+    inputs: &[f64; 6],
+    span_exponent: f64,
+    cuts: &[f64],
+    removal: bool,
+) -> Result<(), TestCaseError> {
+    let mut model = at_level(0, |m| m.params.deposit_removal = removal);
+    model.initialize(0.0).unwrap();
+    // A random prior history, then a span of constant inputs.
+    apply_inputs(&mut model, &before.inputs);
+    model.step(before.h).unwrap();
+    apply_inputs(&mut model, &inputs);
+    let span = 10f64.powf(span_exponent);
+    let mut points: Vec<f64> = cuts.iter().map(|c| c * span).collect();
+    points.push(span);
+    points.sort_by(f64::total_cmp);
+    let (mut one, mut split) = (model.clone(), model.clone());
+    let e0 = model.outputs.recovered_energy;
+    let q0 = model.outputs.recovered_heat;
+    one.step(span).unwrap();
+    let mut t = 0.0;
+    let (mut q_min, mut q_max) = (q0, q0);
+    for &p in &points {
+        if p > t {
+            split.step(p - t).unwrap();
+            t = p;
+            q_min = q_min.min(split.outputs.recovered_heat);
+            q_max = q_max.max(split.outputs.recovered_heat);
+        }
+    }
+    let (a, b) = (&one.outputs, &split.outputs);
+    prop_assert!(
+        close(a.deposited_mass, b.deposited_mass, 1e-9),
+        "{} vs {}",
+        a.deposited_mass,
+        b.deposited_mass
+    );
+    prop_assert!(close(
+        a.deposited_mass_center,
+        b.deposited_mass_center,
+        1e-9
+    ));
+    prop_assert!(close(a.deposited_mass_edge, b.deposited_mass_edge, 1e-9));
+    prop_assert!(close(a.recovered_heat, b.recovered_heat, 1e-9));
+    let (de_one, de_split) = (a.recovered_energy - e0, b.recovered_energy - e0);
+    let ulps = (points.len() + 2) as f64 * f64::EPSILON * b.recovered_energy.abs();
+    let tol = span * (q_max - q_min) + 1e-9 * de_split.abs() + ulps;
+    prop_assert!(
+        (de_one - de_split).abs() <= tol,
+        "{de_one} vs {de_split}, tolerance {tol}"
+    );
+    prop_assert!(close(one.time(), split.time(), 1e-12));
+    Ok(())
+}
+
+/// The case CI's random search found (deposit decayed over kh ≈ 40 came out exactly 0 in one step
+/// but 3e-33 kg in two: the decay factor was 1 + exp_m1(−kh)). Kept as a fixed regression.
+#[test]
+fn a_long_decay_span_keeps_the_deposit_that_split_steps_keep() {
+    let before = Step {
+        inputs: [
+            8.414210519902607,
+            273.15,
+            243.15,
+            0.0,
+            0.001884865679286127,
+            0.0,
+        ],
+        h: 1.0,
+    };
+    let inputs = [24.314880661160757, 273.15, 243.15, 0.0, 0.0, 0.0];
+    check_split_span(
+        &before,
+        &inputs,
+        5.789514964416334,
+        &[0.6142034990504889],
+        true,
+    )
+    .unwrap();
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(property_config(48))]
 
     #[test]
     fn random_input_sequences_at_level_0(
@@ -1071,45 +1176,12 @@ proptest! {
         cuts in prop::collection::vec(0.0f64..1.0, 0..12),
         removal in any::<bool>(),
     ) {
-        let mut model = at_level(0, |m| m.params.deposit_removal = removal);
-        model.initialize(0.0).unwrap();
-        // A random prior history, then a span of constant inputs.
-        apply_inputs(&mut model, &before.inputs);
-        model.step(before.h).unwrap();
-        apply_inputs(&mut model, &inputs);
-        let span = 10f64.powf(span_exponent);
-        let mut points: Vec<f64> = cuts.iter().map(|c| c * span).collect();
-        points.push(span);
-        points.sort_by(f64::total_cmp);
-        let (mut one, mut split) = (model.clone(), model.clone());
-        let e0 = model.outputs.recovered_energy;
-        let q0 = model.outputs.recovered_heat;
-        one.step(span).unwrap();
-        let mut t = 0.0;
-        let (mut q_min, mut q_max) = (q0, q0);
-        for &p in &points {
-            if p > t {
-                split.step(p - t).unwrap();
-                t = p;
-                q_min = q_min.min(split.outputs.recovered_heat);
-                q_max = q_max.max(split.outputs.recovered_heat);
-            }
-        }
-        let (a, b) = (&one.outputs, &split.outputs);
-        prop_assert!(close(a.deposited_mass, b.deposited_mass, 1e-9), "{} vs {}", a.deposited_mass, b.deposited_mass);
-        prop_assert!(close(a.deposited_mass_center, b.deposited_mass_center, 1e-9));
-        prop_assert!(close(a.deposited_mass_edge, b.deposited_mass_edge, 1e-9));
-        prop_assert!(close(a.recovered_heat, b.recovered_heat, 1e-9));
-        let (de_one, de_split) = (a.recovered_energy - e0, b.recovered_energy - e0);
-        let ulps = (points.len() + 2) as f64 * f64::EPSILON * b.recovered_energy.abs();
-        let tol = span * (q_max - q_min) + 1e-9 * de_split.abs() + ulps;
-        prop_assert!((de_one - de_split).abs() <= tol, "{de_one} vs {de_split}, tolerance {tol}");
-        prop_assert!(close(one.time(), split.time(), 1e-12));
+        check_split_span(&before, &inputs, span_exponent, &cuts, removal)?;
     }
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 12, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(property_config(12))]
 
     #[test]
     fn random_input_sequences_at_levels_1_and_2(

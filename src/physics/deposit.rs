@@ -20,12 +20,13 @@ pub fn kern_seaton_advance(mass: f64, deposition_rate: f64, step: f64, factors: 
 }
 
 /// The two factors of [`kern_seaton_step`], (e^{−kh}, (1 − e^{−kh})/(kh)), shared by every zone with
-/// the same removal rate `removal_rate` k (1/s) over `step` h (s).
+/// the same removal rate `removal_rate` k (1/s) over `step` h (s). The decay is `exp` itself, not
+/// `1 + exp_m1`: beyond kh ≈ 37 the latter rounds to exactly 0, so one long step would erase a
+/// deposit that two shorter steps keep (found by the split-span property test).
 pub fn kern_seaton_factors(removal_rate: f64, step: f64) -> (f64, f64) {
     let x = removal_rate * step;
     if x > 0.0 {
-        let decay_minus_one = (-x).exp_m1();
-        (1.0 + decay_minus_one, -decay_minus_one / x)
+        ((-x).exp(), -(-x).exp_m1() / x)
     } else {
         (1.0, 1.0)
     }
@@ -81,6 +82,20 @@ mod tests {
             split = kern_seaton_step(split, rate, k, 10.0);
         }
         assert_relative_eq!(split, whole, max_relative = 1e-11);
+    }
+
+    #[test]
+    fn kern_seaton_decay_keeps_its_relative_precision_far_beyond_one_ulp() {
+        // e^{-50} ≈ 1.9e-22 is far below f64::EPSILON but a normal number: the decay must keep it,
+        // and one step must equal two steps of half the length.
+        let (m0, k) = (1e-8, 1e-4);
+        let whole = kern_seaton_step(m0, 0.0, k, 5e5);
+        assert_relative_eq!(whole, m0 * (-50.0f64).exp(), max_relative = 1e-14);
+        let halves = kern_seaton_step(kern_seaton_step(m0, 0.0, k, 2.5e5), 0.0, k, 2.5e5);
+        assert_relative_eq!(whole, halves, max_relative = 1e-13);
+        let (decay, growth) = kern_seaton_factors(k, 5e5);
+        assert!(decay > 0.0);
+        assert_relative_eq!(growth, (1.0 - decay) / 50.0, max_relative = 1e-15);
     }
 
     #[test]
