@@ -1081,7 +1081,7 @@ fn check_split_span(
     // A random prior history, then a span of constant inputs.
     apply_inputs(&mut model, &before.inputs);
     model.step(before.h).unwrap();
-    apply_inputs(&mut model, &inputs);
+    apply_inputs(&mut model, inputs);
     let span = 10f64.powf(span_exponent);
     let mut points: Vec<f64> = cuts.iter().map(|c| c * span).collect();
     points.push(span);
