@@ -168,6 +168,31 @@ pub struct Model {
     outputs_stale: bool,
     /// Derived, parameter-only quantities; `None` before initialization.
     plan: Option<FoulingExchanger>,
+    /// The operating point and heat rate the last step or refresh ended with, reused while the
+    /// inputs stay bit for bit the same (hosts set held inputs again every step). Derived from the
+    /// fields above, so not part of a saved state and not compared.
+    #[serde(skip)]
+    cache: StepCache,
+}
+
+/// The operating point of `conditions` and the heat rate at the deposit the model holds.
+#[derive(Clone, Debug)]
+struct CachedPoint {
+    conditions: Conditions,
+    op: OperatingPoint,
+    /// W
+    heat_rate: f64,
+}
+
+/// A [`CachedPoint`] or none. Equal to any other: it is a pure function of the model's state,
+/// and a model without it computes the same bits (it only saves the work).
+#[derive(Clone, Debug, Default)]
+struct StepCache(Option<CachedPoint>);
+
+impl PartialEq for StepCache {
+    fn eq(&self, _: &StepCache) -> bool {
+        true
+    }
 }
 
 impl Default for Model {
@@ -188,6 +213,7 @@ impl Model {
             blocked_reported: Vec::new(),
             outputs_stale: true,
             plan: None,
+            cache: StepCache::default(),
         };
         for v in crate::variables::VARIABLES {
             use crate::variables::Access;
@@ -290,6 +316,7 @@ impl Model {
         self.zone_mass = vec![0.0; exchanger.stored_zones()];
         self.blocked_reported = vec![false; exchanger.stored_zones()];
         self.plan = Some(exchanger);
+        self.cache = StepCache::default();
         self.time = start_time;
         self.outputs = Outputs::default();
         self.outputs_stale = true;
@@ -379,8 +406,26 @@ impl Model {
             self.zone_mass.fill(0.0);
             self.blocked_reported.fill(false);
         }
-        let op = exchanger.operating_point(&self.conditions());
+        let conditions = self.conditions();
+        let cached = self
+            .cache
+            .0
+            .take()
+            .filter(|c| c.conditions.is_identical_to(&conditions));
         let start = &self.zone_mass;
+        let (op, start_heat_rate) = match cached {
+            // The deposit is the one the cached heat rate was computed at, unless just cleaned.
+            Some(c) if !self.inputs.cleaning => (c.op, c.heat_rate),
+            Some(c) => {
+                let q = exchanger.heat_rate(&c.op, start);
+                (c.op, q)
+            }
+            None => {
+                let op = exchanger.operating_point(&conditions);
+                let q = exchanger.heat_rate(&op, start);
+                (op, q)
+            }
+        };
         let zones = start.len();
         let (mut middle, mut end) = ([0.0; MAX_ZONES], [0.0; MAX_ZONES]);
         let half = kern_seaton_factors(op.removal_rate, 0.5 * h);
@@ -396,7 +441,7 @@ impl Model {
         let (middle, end) = (&middle[..zones], &end[..zones]);
         let final_state = exchanger.heat(&op, end);
         let energy = h / 6.0
-            * (exchanger.heat_rate(&op, start)
+            * (start_heat_rate
                 + 4.0 * exchanger.heat_rate(&op, middle)
                 + final_state.balance.heat_rate);
 
@@ -406,6 +451,11 @@ impl Model {
         let warning = self.newly_blocked_zone();
         self.write_outputs(&op, &final_state);
         self.outputs_stale = false;
+        self.cache.0 = Some(CachedPoint {
+            conditions,
+            op,
+            heat_rate: final_state.balance.heat_rate,
+        });
         Ok(warning)
     }
 
@@ -444,10 +494,19 @@ impl Model {
         let Some(exchanger) = self.plan.as_ref() else {
             return;
         };
-        let op = exchanger.operating_point(&self.conditions());
+        let conditions = self.conditions();
+        let op = match self.cache.0.take() {
+            Some(c) if c.conditions.is_identical_to(&conditions) => c.op,
+            _ => exchanger.operating_point(&conditions),
+        };
         let state = exchanger.heat(&op, &self.zone_mass);
         self.write_outputs(&op, &state);
         self.outputs_stale = false;
+        self.cache.0 = Some(CachedPoint {
+            conditions,
+            op,
+            heat_rate: state.balance.heat_rate,
+        });
     }
 
     fn write_outputs(&mut self, op: &OperatingPoint, state: &HeatState) {
@@ -529,5 +588,77 @@ impl Model {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Outputs, deposit and time as bits, for exact comparison.
+    fn bits(m: &Model) -> Vec<u64> {
+        let o = &m.outputs;
+        [
+            o.deposited_mass,
+            o.deposited_mass_center,
+            o.recovered_heat,
+            o.recovered_energy,
+            o.pressure_drop,
+            o.sticking_fraction,
+            m.time,
+        ]
+        .iter()
+        .chain(&m.zone_mass)
+        .map(|v| v.to_bits())
+        .collect()
+    }
+
+    #[test]
+    fn the_step_cache_changes_no_bit_of_any_result() {
+        for (fidelity, size_bins, trajectories) in [(0, 8, 16), (1, 4, 16), (2, 2, 6)] {
+            let mut cached = Model::new();
+            cached.params.fidelity = fidelity;
+            cached.params.size_bins = size_bins;
+            cached.params.trajectory_count = trajectories;
+            cached.initialize(0.0).unwrap();
+            let mut fresh = cached.clone();
+            // Held inputs (set again every step, as hosts do), a change, cleaning on and off.
+            for k in 0..40 {
+                for m in [&mut cached, &mut fresh] {
+                    m.inputs.gas_velocity = if k < 15 { 3.0 } else { 4.5 };
+                    m.inputs.gas_temperature = if k < 25 { 353.15 } else { 343.15 };
+                    m.inputs.cleaning = k == 30;
+                    m.mark_inputs_changed();
+                    if k % 7 == 0 {
+                        m.refresh_outputs();
+                    }
+                }
+                fresh.cache = StepCache::default();
+                cached.step(600.0).unwrap();
+                fresh.step(600.0).unwrap();
+                assert_eq!(bits(&cached), bits(&fresh), "level {fidelity}, step {k}");
+                assert!(cached.cache.0.is_some());
+            }
+            assert!(cached.outputs.deposited_mass > 0.0);
+        }
+    }
+
+    #[test]
+    fn the_step_cache_follows_a_change_of_any_input() {
+        let mut m = Model::new();
+        m.initialize(0.0).unwrap();
+        m.step(60.0).unwrap();
+        let before = m.outputs.recovered_heat;
+        m.inputs.cold_air_temperature += 10.0;
+        m.mark_inputs_changed();
+        m.step(60.0).unwrap();
+        assert!(m.outputs.recovered_heat < before);
+        // -0.0 and 0.0 are different keys: nothing computed from one is passed off for the other.
+        let a = m.conditions();
+        let mut b = a;
+        b.dust_concentration = -0.0;
+        let mut c = a;
+        c.dust_concentration = 0.0;
+        assert!(!b.is_identical_to(&c) && a.is_identical_to(&a));
     }
 }

@@ -127,6 +127,25 @@ pub struct Conditions {
     pub humidity_ratio: f64,
 }
 
+impl Conditions {
+    /// Whether `other` holds bit for bit the same values (so anything computed from one is, bit
+    /// for bit, what the other gives; `==` would also match 0.0 with −0.0).
+    pub fn is_identical_to(&self, other: &Conditions) -> bool {
+        let bits = |c: &Conditions| {
+            [
+                c.gas_velocity,
+                c.gas_temperature,
+                c.cold_velocity,
+                c.cold_temperature,
+                c.dust_concentration,
+                c.humidity_ratio,
+            ]
+            .map(f64::to_bits)
+        };
+        bits(self) == bits(other)
+    }
+}
+
 /// What the deposit does not change over a step: deposition and removal rates per stored zone,
 /// the clean film coefficients and the capacity rates.
 #[derive(Clone, Debug, PartialEq)]
