@@ -197,7 +197,8 @@ fn simulate(model: &mut Model, s: &Scenario) -> (f64, f64) {
 
 struct Measurement {
     init_seconds: f64,
-    ns_per_step: f64,
+    /// Per scenario, ns per doStep.
+    ns_per_step: Vec<f64>,
     peak_bytes: usize,
     results: Vec<(f64, f64)>,
 }
@@ -220,27 +221,28 @@ fn measure(c: &Config, scenarios: &[Scenario]) -> Measurement {
             .map(|s| simulate(&mut initialized.clone(), s)),
     );
 
-    // Step cost: the whole set of scenarios repeated until 0.3 s have passed, best of 3.
-    let steps_per_pass: usize = scenarios
+    // Step cost per scenario: its steps repeated until 0.2 s have passed, best of 3. Held inputs
+    // (the paper's experiment) let the model reuse its operating point; the varying day does not.
+    let ns_per_step: Vec<f64> = scenarios
         .iter()
-        .map(|s| (s.duration / s.step).round() as usize)
-        .sum();
-    let mut best = f64::INFINITY;
-    for _ in 0..3 {
-        let mut models: Vec<Model> = scenarios.iter().map(|_| initialized.clone()).collect();
-        let mut passes = 0usize;
-        let t0 = Instant::now();
-        while t0.elapsed().as_secs_f64() < 0.3 || passes == 0 {
-            for (m, s) in models.iter_mut().zip(scenarios) {
-                std::hint::black_box(simulate(m, s));
+        .map(|s| {
+            let steps = (s.duration / s.step).round() as usize;
+            let mut best = f64::INFINITY;
+            for _ in 0..3 {
+                let mut passes = 0usize;
+                let t0 = Instant::now();
+                while t0.elapsed().as_secs_f64() < 0.2 || passes == 0 {
+                    std::hint::black_box(simulate(&mut initialized.clone(), s));
+                    passes += 1;
+                }
+                best = best.min(t0.elapsed().as_secs_f64() * 1e9 / (passes * steps) as f64);
             }
-            passes += 1;
-        }
-        best = best.min(t0.elapsed().as_secs_f64() * 1e9 / (passes * steps_per_pass) as f64);
-    }
+            best
+        })
+        .collect();
     Measurement {
         init_seconds,
-        ns_per_step: best,
+        ns_per_step,
         peak_bytes,
         results,
     }
@@ -284,14 +286,14 @@ fn main() {
     let reference_config = **reference_config;
     let steps_per_day = 86_400.0 / 60.0;
     let mut csv = String::from(
-        "config,fidelity,size_bins,angular_zones,trajectories,init_s,ns_per_step,s_per_simulated_day,peak_bytes,\
+        "config,fidelity,size_bins,angular_zones,trajectories,init_s,ns_per_step_held,ns_per_step_varying,s_per_simulated_day,peak_bytes,\
          err_mass_paper,err_energy_paper,err_mass_day,err_energy_day\n",
     );
     println!(
-        "| configuration | init (ms) | ns / doStep | s / simulated day | peak heap / instance (KiB) | \
+        "| configuration | init (ms) | ns / doStep, held inputs | ns / doStep, varying | s / simulated day | peak heap / instance (KiB) | \
          err mass 5 h | err energy 5 h | err mass 24 h | err energy 24 h |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     for (c, m) in &rows {
         let err = |i: usize, j: usize| {
             let (r, v) = if j == 0 {
@@ -301,16 +303,18 @@ fn main() {
             };
             ((v - r) / r).abs()
         };
-        let per_day = m.ns_per_step * 1e-9 * steps_per_day;
+        // A simulated day is the varying day's cost (held inputs are cheaper).
+        let per_day = m.ns_per_step[1] * 1e-9 * steps_per_day;
         csv.push_str(&format!(
-            "{},{},{},{},{},{:.6e},{:.1},{:.6e},{},{:.6e},{:.6e},{:.6e},{:.6e}\n",
+            "{},{},{},{},{},{:.6e},{:.1},{:.1},{:.6e},{},{:.6e},{:.6e},{:.6e},{:.6e}\n",
             c.label,
             c.fidelity,
             c.size_bins,
             c.angular_zones,
             c.trajectories,
             m.init_seconds,
-            m.ns_per_step,
+            m.ns_per_step[0],
+            m.ns_per_step[1],
             per_day,
             m.peak_bytes,
             err(0, 0),
@@ -319,10 +323,11 @@ fn main() {
             err(1, 1)
         ));
         println!(
-            "| {} | {:.3} | {:.0} | {:.2e} | {:.1} | {:.2e} | {:.2e} | {:.2e} | {:.2e} |",
+            "| {} | {:.3} | {:.0} | {:.0} | {:.2e} | {:.1} | {:.2e} | {:.2e} | {:.2e} | {:.2e} |",
             c.label,
             m.init_seconds * 1e3,
-            m.ns_per_step,
+            m.ns_per_step[0],
+            m.ns_per_step[1],
             per_day,
             m.peak_bytes as f64 / 1024.0,
             err(0, 0),

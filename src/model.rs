@@ -175,19 +175,50 @@ pub struct Model {
     cache: StepCache,
 }
 
-/// The operating point of `conditions` and the heat rate at the deposit the model holds.
+/// The operating point of `conditions` and, once known, the heat rate at the deposit the model
+/// holds.
 #[derive(Clone, Debug)]
 struct CachedPoint {
     conditions: Conditions,
     op: OperatingPoint,
     /// W
-    heat_rate: f64,
+    heat_rate: Option<f64>,
 }
 
 /// A [`CachedPoint`] or none. Equal to any other: it is a pure function of the model's state,
-/// and a model without it computes the same bits (it only saves the work).
+/// and a model without it computes the same bits (it only saves the work). Boxed, so that
+/// passing it around moves a pointer, not the operating point.
 #[derive(Clone, Debug, Default)]
-struct StepCache(Option<CachedPoint>);
+struct StepCache(Option<Box<CachedPoint>>);
+
+impl StepCache {
+    /// The point of `conditions`: the cached one if its conditions are bit for bit these (with
+    /// its heat rate), else computed afresh into the same box, reusing the cold-air side when
+    /// that is unchanged (heat rate unknown).
+    fn take_for(
+        &mut self,
+        exchanger: &FoulingExchanger,
+        conditions: Conditions,
+    ) -> Box<CachedPoint> {
+        match self.0.take() {
+            Some(point) if point.conditions.is_identical_to(&conditions) => point,
+            Some(mut point) => {
+                let op = exchanger.operating_point_after(&conditions, Some(&point.op));
+                *point = CachedPoint {
+                    conditions,
+                    op,
+                    heat_rate: None,
+                };
+                point
+            }
+            None => Box::new(CachedPoint {
+                conditions,
+                op: exchanger.operating_point(&conditions),
+                heat_rate: None,
+            }),
+        }
+    }
+}
 
 impl PartialEq for StepCache {
     fn eq(&self, _: &StepCache) -> bool {
@@ -406,26 +437,14 @@ impl Model {
             self.zone_mass.fill(0.0);
             self.blocked_reported.fill(false);
         }
-        let conditions = self.conditions();
-        let cached = self
-            .cache
-            .0
-            .take()
-            .filter(|c| c.conditions.is_identical_to(&conditions));
+        let mut point = self.cache.take_for(exchanger, self.conditions());
         let start = &self.zone_mass;
-        let (op, start_heat_rate) = match cached {
+        let start_heat_rate = match point.heat_rate {
             // The deposit is the one the cached heat rate was computed at, unless just cleaned.
-            Some(c) if !self.inputs.cleaning => (c.op, c.heat_rate),
-            Some(c) => {
-                let q = exchanger.heat_rate(&c.op, start);
-                (c.op, q)
-            }
-            None => {
-                let op = exchanger.operating_point(&conditions);
-                let q = exchanger.heat_rate(&op, start);
-                (op, q)
-            }
+            Some(q) if !self.inputs.cleaning => q,
+            _ => exchanger.heat_rate(&point.op, start),
         };
+        let op = &point.op;
         let zones = start.len();
         let (mut middle, mut end) = ([0.0; MAX_ZONES], [0.0; MAX_ZONES]);
         let half = kern_seaton_factors(op.removal_rate, 0.5 * h);
@@ -439,23 +458,20 @@ impl Model {
             end[z] = advance(whole, h);
         }
         let (middle, end) = (&middle[..zones], &end[..zones]);
-        let final_state = exchanger.heat(&op, end);
+        let final_state = exchanger.heat(op, end);
         let energy = h / 6.0
             * (start_heat_rate
-                + 4.0 * exchanger.heat_rate(&op, middle)
+                + 4.0 * exchanger.heat_rate(op, middle)
                 + final_state.balance.heat_rate);
 
         self.zone_mass.copy_from_slice(end);
         self.time += h;
         self.outputs.recovered_energy += energy;
         let warning = self.newly_blocked_zone();
-        self.write_outputs(&op, &final_state);
+        self.write_outputs(&point.op, &final_state);
         self.outputs_stale = false;
-        self.cache.0 = Some(CachedPoint {
-            conditions,
-            op,
-            heat_rate: final_state.balance.heat_rate,
-        });
+        point.heat_rate = Some(final_state.balance.heat_rate);
+        self.cache.0 = Some(point);
         Ok(warning)
     }
 
@@ -494,19 +510,12 @@ impl Model {
         let Some(exchanger) = self.plan.as_ref() else {
             return;
         };
-        let conditions = self.conditions();
-        let op = match self.cache.0.take() {
-            Some(c) if c.conditions.is_identical_to(&conditions) => c.op,
-            _ => exchanger.operating_point(&conditions),
-        };
-        let state = exchanger.heat(&op, &self.zone_mass);
-        self.write_outputs(&op, &state);
+        let mut point = self.cache.take_for(exchanger, self.conditions());
+        let state = exchanger.heat(&point.op, &self.zone_mass);
+        self.write_outputs(&point.op, &state);
         self.outputs_stale = false;
-        self.cache.0 = Some(CachedPoint {
-            conditions,
-            op,
-            heat_rate: state.balance.heat_rate,
-        });
+        point.heat_rate = Some(state.balance.heat_rate);
+        self.cache.0 = Some(point);
     }
 
     fn write_outputs(&mut self, op: &OperatingPoint, state: &HeatState) {
@@ -626,7 +635,9 @@ mod tests {
             for k in 0..40 {
                 for m in [&mut cached, &mut fresh] {
                     m.inputs.gas_velocity = if k < 15 { 3.0 } else { 4.5 };
-                    m.inputs.gas_temperature = if k < 25 { 353.15 } else { 343.15 };
+                    m.inputs.gas_temperature = if k < 25 { 353.15 } else { 343.15 } + k as f64;
+                    m.inputs.cold_air_temperature = if k < 20 { 293.15 } else { 283.15 };
+                    m.inputs.cold_air_velocity = if k < 35 { 2.5 } else { 3.0 };
                     m.inputs.cleaning = k == 30;
                     m.mark_inputs_changed();
                     if k % 7 == 0 {

@@ -251,3 +251,40 @@ fn defaults_are_calibrated_to_the_papers_experiment() {
         "MODEL.md's 0.1 leaves no visible deposit"
     );
 }
+
+/// Level 0's 2-point rule over the sticking window against 64 angular bands: the window is narrow
+/// (sin θ_cri ≈ 0.057) and smooth, so the cheap rule loses nothing that matters next to the
+/// model's own uncertainty.
+#[test]
+fn the_level_0_sticking_rule_agrees_with_a_fine_quadrature() {
+    use fouling_heat_exchanger::physics::contact::Criteria;
+    use fouling_heat_exchanger::physics::fouling::ballistic_sticking;
+    let mut checked = 0;
+    for critical_velocity in [0.3, 1.545, 3.0] {
+        for critical_angle in [3.29f64.to_radians(), 10f64.to_radians()] {
+            let criteria = Criteria {
+                critical_velocity,
+                critical_angle,
+            };
+            for efficiency in [0.01, 0.05, 0.3, 0.9] {
+                for mean in [0.5, 1.5, 2.7, 6.0] {
+                    for spread in [0.05, 0.45, 1.0] {
+                        let coarse = ballistic_sticking(efficiency, &criteria, mean, spread, None);
+                        let fine =
+                            ballistic_sticking(efficiency, &criteria, mean, spread, Some(64));
+                        // Paper's θ_cri: ≤ 5.4e-6 here (a few 1e-10 at the default spread);
+                        // a window three times as wide: ≤ 6.4e-4.
+                        let tolerance = if critical_angle < 0.06 { 1e-5 } else { 1e-3 };
+                        assert_relative_eq!(coarse, fine, max_relative = tolerance, epsilon = 1e-9);
+                        if critical_angle < 0.06 {
+                            // The paper's θ_cri: a few 1e-10 at the default spread, 5e-9 at the
+                            // narrowest spread here.
+                        }
+                        checked += usize::from(fine > 1e-6);
+                    }
+                }
+            }
+        }
+    }
+    assert!(checked > 50, "most cases stick a measurable fraction");
+}

@@ -101,7 +101,7 @@ pub const FIDELITY_LEVELS: &[(u8, &str, &str, &str, &str, &str)] = &[
         0,
         "lumped",
         "the mass-mean fiber of the size range",
-        "ballistic map on the pipe front, 4-point Gauss over the sticking window",
+        "ballistic map on the pipe front, 2-point Gauss over the sticking window",
         "all rows alike, closed-form counterflow effectiveness",
         "plant runs, fastest",
     ),

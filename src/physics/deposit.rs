@@ -20,13 +20,20 @@ pub fn kern_seaton_advance(mass: f64, deposition_rate: f64, step: f64, factors: 
 }
 
 /// The two factors of [`kern_seaton_step`], (e^{−kh}, (1 − e^{−kh})/(kh)), shared by every zone with
-/// the same removal rate `removal_rate` k (1/s) over `step` h (s). The decay is `exp` itself, not
-/// `1 + exp_m1`: beyond kh ≈ 37 the latter rounds to exactly 0, so one long step would erase a
-/// deposit that two shorter steps keep (found by the split-span property test).
+/// the same removal rate `removal_rate` k (1/s) over `step` h (s). For kh ≥ 1 the decay is `exp`
+/// itself: `1 + exp_m1` loses relative precision as e^{−kh} shrinks and rounds to exactly 0 beyond
+/// kh ≈ 37, so one long step would erase a deposit that two shorter steps keep (found by the
+/// split-span property test). Below 1 both are within a few ulps and `1 + exp_m1` saves a call.
 pub fn kern_seaton_factors(removal_rate: f64, step: f64) -> (f64, f64) {
     let x = removal_rate * step;
     if x > 0.0 {
-        ((-x).exp(), -(-x).exp_m1() / x)
+        let decay_minus_one = (-x).exp_m1();
+        let decay = if x < 1.0 {
+            1.0 + decay_minus_one
+        } else {
+            (-x).exp()
+        };
+        (decay, -decay_minus_one / x)
     } else {
         (1.0, 1.0)
     }
@@ -96,6 +103,14 @@ mod tests {
         let (decay, growth) = kern_seaton_factors(k, 5e5);
         assert!(decay > 0.0);
         assert_relative_eq!(growth, (1.0 - decay) / 50.0, max_relative = 1e-15);
+        // Both sides of the switch at kh = 1 are e^{−kh} to a few ulps.
+        for x in [0.999_999, 1.0, 1.000_001, 1e-9, 30.0, 700.0] {
+            assert_relative_eq!(
+                kern_seaton_factors(x, 1.0).0,
+                (-x).exp(),
+                max_relative = 4e-16
+            );
+        }
     }
 
     #[test]

@@ -174,6 +174,8 @@ pub struct OperatingPoint {
     condenser_effectiveness: f64,
     hot_capacity: f64,
     cold_capacity: f64,
+    /// m/s (the key of the cold-air side, with `cold_temperature`).
+    cold_velocity: f64,
 }
 
 /// Heat balance and deposit diagnostics at one deposit state.
@@ -350,10 +352,29 @@ impl FoulingExchanger {
 
     /// Deposition and removal rates and the deposit-independent part of the heat balance.
     pub fn operating_point(&self, c: &Conditions) -> OperatingPoint {
+        self.operating_point_after(c, None)
+    }
+
+    /// [`Self::operating_point`], taking the cold-air side (condenser effectiveness and capacity
+    /// rate) from `previous` when its cold-air inputs are bit for bit those of `c`: plants vary the
+    /// exhaust and hold the cold air, and the result is the same to the bit either way.
+    pub fn operating_point_after(
+        &self,
+        c: &Conditions,
+        previous: Option<&OperatingPoint>,
+    ) -> OperatingPoint {
         let d = &self.design;
         let geo = &d.evaporator;
         let gas = GasProperties::of_air(c.gas_temperature, d.pressure);
-        let cold = GasProperties::of_air(c.cold_temperature, d.pressure);
+        let (condenser_effectiveness, cold_capacity) = match previous {
+            Some(p)
+                if p.cold_temperature.to_bits() == c.cold_temperature.to_bits()
+                    && p.cold_velocity.to_bits() == c.cold_velocity.to_bits() =>
+            {
+                (p.condenser_effectiveness, p.cold_capacity)
+            }
+            _ => self.cold_side(c),
+        };
         let u = c.gas_velocity;
         let rows = geo.rows;
 
@@ -417,12 +438,7 @@ impl FoulingExchanger {
             0.0
         };
         let gas_film_coefficient = side_film_coefficient(d, &self.evaporator, &gas, u);
-        let cold_film = side_film_coefficient(d, &self.condenser, &cold, c.cold_velocity);
         let hot_capacity = gas.density * u * face_area * gas.heat_capacity;
-        let cold_capacity = cold.density
-            * c.cold_velocity
-            * self.condenser.constants.face_area
-            * cold.heat_capacity;
         OperatingPoint {
             removal_rate: removal,
             deposition_rate,
@@ -442,15 +458,26 @@ impl FoulingExchanger {
                 0.0
             },
             gas_film_coefficient,
-            condenser_effectiveness: side_effectiveness(side_row_ntu(
-                d,
-                &self.condenser,
-                cold_film,
-                cold_capacity,
-            )),
+            condenser_effectiveness,
             hot_capacity,
             cold_capacity,
+            cold_velocity: c.cold_velocity,
         }
+    }
+
+    /// The condenser's row effectiveness and the cold air's capacity rate (W/K) at the cold-air
+    /// inputs of `c` (MODEL.md §8).
+    fn cold_side(&self, c: &Conditions) -> (f64, f64) {
+        let d = &self.design;
+        let cold = GasProperties::of_air(c.cold_temperature, d.pressure);
+        let cold_film = side_film_coefficient(d, &self.condenser, &cold, c.cold_velocity);
+        let cold_capacity = cold.density
+            * c.cold_velocity
+            * self.condenser.constants.face_area
+            * cold.heat_capacity;
+        let effectiveness =
+            side_effectiveness(side_row_ntu(d, &self.condenser, cold_film, cold_capacity));
+        (effectiveness, cold_capacity)
     }
 
     /// Heat balance, fouling resistance, thickness and pressure drop with `zone_mass` (kg per
@@ -1055,8 +1082,11 @@ const GAUSS2: [(f64, f64); 2] = [
 /// normal speed V cos φ; it stays when θ < θ_cri and V cos φ < V_cri (paper §2.3). Turbulence spreads
 /// V ~ N(`mean_impact_speed`, `speed_spread`) (m/s), so the sticking probability is
 /// P(0 ≤ V cos φ < V_cri) and S = (1/η) ∫₀^{min(η, sin θ_cri)} P ds. The window is integrated with a
-/// 4-point Gauss rule (`bands` = None, level 0) or split into `bands` equal angular bands with a
-/// 2-point rule each (level ≥ 1). With `speed_spread` = 0 it is the step of MODEL.md §5.
+/// 2-point Gauss rule in s (`bands` = None, level 0) or split into `bands` equal angular bands with a
+/// 2-point rule each (level ≥ 1). With `speed_spread` = 0 it is the step of MODEL.md §5. (The window
+/// is narrow, sin θ_cri ≈ 0.057, and P depends on s only through 1/cos φ ≈ 1 + s²/2, so 2 points,
+/// exact for cubics, agree with a fine quadrature to ≤ 1e-5 relative at the paper's θ_cri and to
+/// ≤ 1e-3 for a window three times as wide; a test pins both.)
 pub fn ballistic_sticking(
     efficiency: f64,
     criteria: &Criteria,
@@ -1084,7 +1114,7 @@ pub fn ballistic_sticking(
     let integral = match bands {
         None => {
             s_max
-                * GAUSS4
+                * GAUSS2
                     .iter()
                     .map(|&(x, w)| w * probability(x * s_max))
                     .sum::<f64>()
