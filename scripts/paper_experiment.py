@@ -20,7 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from fmpy import read_model_description, simulate_fmu  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
+from fhx_paths import DEFAULT_FMU, ROOT, fmu_is_built  # noqa: E402
 INPUTS = {
     "gas_velocity": 3.0,  # m/s
     "gas_temperature": 353.15,  # K, 80 degC
@@ -152,15 +152,14 @@ def plot(path: Path, results: dict) -> None:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--fmu", type=Path, default=ROOT / "target/fmu/FoulingHeatExchanger.fmu")
+    parser.add_argument("--fmu", type=Path, default=DEFAULT_FMU)
     parser.add_argument("--out", type=Path, default=ROOT / "out")
     parser.add_argument(
         "--fidelity", type=int, action="append", choices=(0, 1, 2),
         help="fidelity level(s) to run (repeatable; default 0, 1 and 2)",
     )
     args = parser.parse_args(argv)
-    if not args.fmu.is_file():
-        print(f"{args.fmu} is missing: run `cargo run --release -p fmu_build` first", file=sys.stderr)
+    if not fmu_is_built(args.fmu):
         return 1
     args.out.mkdir(parents=True, exist_ok=True)
     inputs = all_inputs(args.fmu)

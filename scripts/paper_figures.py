@@ -45,8 +45,7 @@ import numpy as np  # noqa: E402
 from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
 from fmpy.fmi2 import FMU2Slave  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
-DEFAULT_FMU = ROOT / "target" / "fmu" / "FoulingHeatExchanger.fmu"
+from fhx_paths import DEFAULT_FMU, ROOT, fmu_is_built  # noqa: E402
 
 SIZES_UM = (100, 150, 200)
 ASPECT_RATIOS = tuple(np.round(np.linspace(1.0, 4.0, 31), 6))  # Fig. 2 abscissa
@@ -281,8 +280,7 @@ def main(argv=None) -> int:
     parser.add_argument("--fmu", type=Path, default=DEFAULT_FMU)
     parser.add_argument("--out", type=Path, default=ROOT / "out")
     args = parser.parse_args(argv)
-    if not args.fmu.is_file():
-        print(f"{args.fmu} is missing: run `cargo run --release -p fmu_build` first", file=sys.stderr)
+    if not fmu_is_built(args.fmu):
         return 1
     args.out.mkdir(parents=True, exist_ok=True)
 

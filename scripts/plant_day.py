@@ -62,8 +62,7 @@ import numpy as np  # noqa: E402
 from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
-DEFAULT_FMU = ROOT / "target" / "fmu" / "FoulingHeatExchanger.fmu"
+from fhx_paths import DEFAULT_FMU, ROOT, fmu_is_built  # noqa: E402
 DAY = 86400.0
 
 # (hour, gas velocity m/s, gas temperature degC, dust mg/m3): knots of the daily profile
@@ -405,8 +404,7 @@ def main(argv=None) -> int:
     parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                         help="progress bar on stderr (default: on for more than one day)")
     args = parser.parse_args(argv)
-    if not args.fmu.is_file():
-        print(f"{args.fmu} is missing: run `cargo run --release -p fmu_build` first", file=sys.stderr)
+    if not fmu_is_built(args.fmu):
         return 1
     if args.days < 1 or args.step <= 0:
         parser.error("--days must be >= 1 and --step > 0")

@@ -43,8 +43,7 @@ import time
 import types
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-DEFAULT_FMU = ROOT / "target" / "fmu" / "FoulingHeatExchanger.fmu"
+from fhx_paths import DEFAULT_FMU, ROOT, fmu_is_built  # noqa: E402
 
 GRID_DEFAULTS = {
     "fin_type": [1, 2],
@@ -269,8 +268,7 @@ def main(argv=None) -> int:
     parser.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes")
     parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=True)
     args = parser.parse_args(argv)
-    if not args.fmu.is_file():
-        print(f"{args.fmu} is missing: run `cargo run --release -p fmu_build` first", file=sys.stderr)
+    if not fmu_is_built(args.fmu):
         return 1
     fmu = args.fmu.resolve()
     points = grid(args.fins, args.velocities, args.sizes, args.fidelities)

@@ -410,7 +410,8 @@ impl Model {
         )
     }
 
-    fn conditions(&self) -> Conditions {
+    /// The operating conditions of the physics (SI) from the current inputs.
+    pub fn conditions(&self) -> Conditions {
         let i = &self.inputs;
         Conditions {
             gas_velocity: i.gas_velocity,

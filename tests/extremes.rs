@@ -20,7 +20,7 @@
 
 use approx::assert_relative_eq;
 use fouling_heat_exchanger::physics::exchanger::{pressure_drop, BankConstants};
-use fouling_heat_exchanger::physics::fouling::{Conditions, FoulingExchanger};
+use fouling_heat_exchanger::physics::fouling::FoulingExchanger;
 use fouling_heat_exchanger::physics::gas::GasProperties;
 use fouling_heat_exchanger::variables::{self, Access, Causality, VARIABLES};
 use fouling_heat_exchanger::{Model, ModelError, ModelWarning};
@@ -746,15 +746,7 @@ fn rates(model: &Model) -> (f64, f64) {
         model.inputs.gas_temperature,
     )
     .unwrap();
-    let i = &model.inputs;
-    let op = exchanger.operating_point(&Conditions {
-        gas_velocity: i.gas_velocity,
-        gas_temperature: i.gas_temperature,
-        cold_velocity: i.cold_air_velocity,
-        cold_temperature: i.cold_air_temperature,
-        dust_concentration: i.dust_concentration,
-        humidity_ratio: i.gas_humidity_ratio,
-    });
+    let op = exchanger.operating_point(&model.conditions());
     (op.deposition_rate[..op.zones].iter().sum(), op.removal_rate)
 }
 
