@@ -400,14 +400,14 @@ impl Model {
         }
     }
 
-    fn build_exchanger(&self) -> Result<FoulingExchanger, String> {
+    /// The derived exchanger of the parameters; level 2 tabulates its maps over the declared
+    /// range of the exhaust temperature (the variable table's min and max of `gas_temperature`).
+    pub fn build_exchanger(&self) -> Result<FoulingExchanger, String> {
         let design = self.design().map_err(|e| e.to_string())?;
-        FoulingExchanger::new(
-            design,
-            self.resolution()?,
-            self.switches(),
-            self.inputs.gas_temperature,
-        )
+        let declared = crate::variables::by_name("gas_temperature")
+            .and_then(|v| v.min.zip(v.max))
+            .ok_or("the variable table declares no gas_temperature range")?;
+        FoulingExchanger::new(design, self.resolution()?, self.switches(), declared)
     }
 
     /// The operating conditions of the physics (SI) from the current inputs.

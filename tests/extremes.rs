@@ -20,7 +20,6 @@
 
 use approx::assert_relative_eq;
 use fouling_heat_exchanger::physics::exchanger::{pressure_drop, BankConstants};
-use fouling_heat_exchanger::physics::fouling::FoulingExchanger;
 use fouling_heat_exchanger::physics::gas::GasProperties;
 use fouling_heat_exchanger::variables::{self, Access, Causality, VARIABLES};
 use fouling_heat_exchanger::{Model, ModelError, ModelWarning};
@@ -739,13 +738,7 @@ fn level_2_with_the_most_size_bins_at_the_fewest_trajectories() {
 /// Deposition rate (kg/s) and removal rate B τ_w (1/s) of the clean exchanger at the model's
 /// inputs, from the physics (the same composition the model steps).
 fn rates(model: &Model) -> (f64, f64) {
-    let exchanger = FoulingExchanger::new(
-        model.design().unwrap(),
-        model.resolution().unwrap(),
-        model.switches(),
-        model.inputs.gas_temperature,
-    )
-    .unwrap();
+    let exchanger = model.build_exchanger().unwrap();
     let op = exchanger.operating_point(&model.conditions());
     (op.deposition_rate[..op.zones].iter().sum(), op.removal_rate)
 }

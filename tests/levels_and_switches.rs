@@ -304,3 +304,75 @@ fn cleaning_input_removes_the_deposit_and_heat_recovers() {
         assert!(m.outputs.deposited_mass > 0.0, "deposition resumes");
     }
 }
+
+/// Level 2's maps follow the exhaust temperature (Re_p/Stk ∝ ρ_g): the model, whatever its
+/// initial temperature, gives at any temperature of the declared range the deposition rate of maps
+/// built at exactly that temperature within 1 % (measured ≤ 0.8 % at the default resolution, from
+/// 2 to 5 m/s), exactly so at the tabulated ends; a single table at the initial density was off by
+/// 4–16 % 50–100 K away. The rate is continuous across a tabulated density.
+#[test]
+fn resolved_maps_follow_the_exhaust_temperature() {
+    use fouling_heat_exchanger::physics::fouling::FoulingExchanger;
+    let coarse = |m: &mut Model| {
+        m.params.fidelity = 2;
+        m.params.size_bins = 3;
+        m.params.trajectory_count = 8;
+        m.inputs.gas_velocity = 5.0;
+    };
+    let model = model_with(|m| {
+        coarse(m);
+        m.inputs.gas_temperature = 353.15;
+    });
+    let rate_at = |t: f64| {
+        let mut m = model.clone();
+        m.inputs.gas_temperature = t;
+        m.mark_inputs_changed();
+        m.refresh_outputs();
+        m.outputs.deposition_rate
+    };
+    let exact_at = |t: f64| {
+        let exchanger = FoulingExchanger::new(
+            model.design().unwrap(),
+            model.resolution().unwrap(),
+            model.switches(),
+            (t, t),
+        )
+        .unwrap();
+        let mut c = model.conditions();
+        c.gas_temperature = t;
+        let op = exchanger.operating_point(&c);
+        op.deposition_rate[..op.zones].iter().sum::<f64>()
+    };
+    let mut worst: f64 = 0.0;
+    for t in [273.15, 303.15, 330.0, 400.0, 453.15, 473.15] {
+        let (blended, exact) = (rate_at(t), exact_at(t));
+        assert!(exact > 0.0);
+        worst = worst.max((blended / exact - 1.0).abs());
+        if t == 273.15 || t == 473.15 {
+            assert_relative_eq!(blended, exact, max_relative = 1e-9);
+        }
+    }
+    assert!(worst < 0.01, "worst interpolation error {worst}");
+    // A single table at 353.15 K, as before: the error the blend removes is far larger.
+    let single = FoulingExchanger::new(
+        model.design().unwrap(),
+        model.resolution().unwrap(),
+        model.switches(),
+        (353.15, 353.15),
+    )
+    .unwrap();
+    let mut c = model.conditions();
+    c.gas_temperature = 453.15;
+    let op = single.operating_point(&c);
+    let stale: f64 = op.deposition_rate[..op.zones].iter().sum();
+    let stale_error = (stale / exact_at(453.15) - 1.0).abs();
+    eprintln!("interpolated maps: worst {worst:.2e}; one table at 353.15 K: {stale_error:.2e} at 453.15 K");
+    assert!(stale_error > 5.0 * worst);
+    // Continuous at the middle tabulation (ln T midway in the range).
+    let middle = (0.5 * (273.15f64.ln() + 473.15f64.ln())).exp();
+    assert_relative_eq!(
+        rate_at(middle * (1.0 - 1e-9)),
+        rate_at(middle * (1.0 + 1e-9)),
+        max_relative = 1e-6
+    );
+}

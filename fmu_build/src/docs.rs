@@ -118,7 +118,8 @@ pub const FIDELITY_LEVELS: &[(u8, &str, &str, &str, &str, &str)] = &[
         "resolved",
         "size_bins classes",
         "2-D trajectories in the potential flow around the pipe (Dormand–Prince 5(4), \
-         Schiller–Naumann drag), trajectory_count per Stokes grid point, tabulated at initialization",
+         Schiller–Naumann drag), trajectory_count per Stokes grid point, tabulated at initialization \
+         at three gas densities over the declared exhaust temperature range and interpolated in ln ρ",
         "as level 1",
         "reference for the error of the other levels",
     ),

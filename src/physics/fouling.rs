@@ -7,7 +7,7 @@
 //!   per-row deposits with the dust depleted row by row, rows coupled as a linear system;
 //! - level 2 (resolved): as level 1, with the impact map (collision efficiency, impact angle and
 //!   normal speed) from particle trajectories in the potential flow, tabulated over the Stokes number
-//!   at initialization.
+//!   at initialization at a few gas densities and interpolated in ln ρ_g.
 //!
 //! Zone closures (MODEL.md §6, documented in the README):
 //! - Central windward zone: fibers hit the windward stagnation line of each pipe inside every fin
@@ -204,10 +204,12 @@ pub struct SizeClass {
     pub families: Option<ClassFamilies>,
 }
 
-/// Trajectory impact maps of one size class, tabulated over the Stokes number (level 2,
-/// MODEL.md §9).
+/// Number of gas densities at which level 2 tabulates its impact maps (MODEL.md §9).
+pub const MAP_DENSITY_NODES: usize = 3;
+
+/// The trajectory impact maps of one size class at one gas density (level 2, MODEL.md §9).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ClassFamilies {
+pub struct CollectorFamilies {
     /// On the pipe (diameter D): collision efficiency, and the impact map of rectangular fins.
     pub pipe: ImpactFamily,
     /// On the slot width b (H fins): the impact map of the slot's through-flow.
@@ -216,32 +218,113 @@ pub struct ClassFamilies {
     pub edge: ImpactFamily,
 }
 
+/// Trajectory impact maps of one size class (level 2, MODEL.md §9), tabulated over the Stokes
+/// number at [`MAP_DENSITY_NODES`] gas densities. At one density a class is a one-parameter family
+/// (Re_p/Stk = 9 ρ_g D/(ρ_p d_v) is fixed), but the exhaust temperature moves ρ_g, so the impact at
+/// the current density is interpolated linearly in ln ρ_g between the two nearest tabulations.
+/// (One table at the initial density was off by 4–16 % in the deposition rate 50–100 K away.)
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ClassFamilies {
+    /// ln ρ_g of the tabulations (ρ_g in kg/m³), ascending.
+    ln_density: Vec<f64>,
+    /// The maps at each density, in the order of `ln_density`.
+    at_density: Vec<CollectorFamilies>,
+}
+
 impl ClassFamilies {
-    /// Builds the maps of `particle` at the gas density `gas_density` (kg/m³) that fixes
+    /// Builds the maps of `particle` at each of `densities` (kg/m³, ascending), each fixing
     /// Re_p/Stk = 9 ρ_g D/(ρ_p d_v) per collector.
     fn build(
         particle: &Particle,
         geo: &BankGeometry,
-        gas_density: f64,
+        densities: &[f64],
         settings: &TrajectorySettings,
     ) -> Self {
-        let family = |collector: f64| {
-            let ratio =
-                9.0 * gas_density * collector / (particle.density * particle.equivalent_diameter());
-            ImpactFamily::build(
-                ratio,
-                settings,
-                DEFAULT_STOKES_MIN,
-                DEFAULT_STOKES_MAX,
-                DEFAULT_GRID_POINTS,
-            )
+        let at = |gas_density: f64| {
+            let family = |collector: f64| {
+                let ratio = 9.0 * gas_density * collector
+                    / (particle.density * particle.equivalent_diameter());
+                ImpactFamily::build(
+                    ratio,
+                    settings,
+                    DEFAULT_STOKES_MIN,
+                    DEFAULT_STOKES_MAX,
+                    DEFAULT_GRID_POINTS,
+                )
+            };
+            CollectorFamilies {
+                pipe: family(geo.tube_diameter),
+                slot: (geo.fin_type == FinType::H).then(|| family(geo.slot_width)),
+                edge: family(geo.fin_thickness),
+            }
         };
         ClassFamilies {
-            pipe: family(geo.tube_diameter),
-            slot: (geo.fin_type == FinType::H).then(|| family(geo.slot_width)),
-            edge: family(geo.fin_thickness),
+            ln_density: densities.iter().map(|d| d.ln()).collect(),
+            at_density: densities.iter().map(|&d| at(d)).collect(),
         }
     }
+
+    /// The tabulated densities, kg/m³ (ascending).
+    pub fn densities(&self) -> impl Iterator<Item = f64> + '_ {
+        self.ln_density.iter().map(|l| l.exp())
+    }
+
+    /// The maps at tabulation `index` (ascending density).
+    pub fn at_density(&self, index: usize) -> Option<&CollectorFamilies> {
+        self.at_density.get(index)
+    }
+
+    /// `impact` of the maps at `gas_density` (kg/m³): interpolated linearly in ln ρ_g between the
+    /// two tabulations around it (each field of [`Impact`]), the nearest end outside them.
+    fn blend(&self, gas_density: f64, impact: impl Fn(&CollectorFamilies) -> Impact) -> Impact {
+        let ln = gas_density.ln();
+        let n = self.ln_density.len();
+        let upper = self.ln_density.iter().position(|&l| l > ln).unwrap_or(n);
+        if upper == 0 || upper == n {
+            return impact(&self.at_density[upper.min(n - 1)]);
+        }
+        let (l0, l1) = (self.ln_density[upper - 1], self.ln_density[upper]);
+        let t = (ln - l0) / (l1 - l0);
+        let (a, b) = (
+            impact(&self.at_density[upper - 1]),
+            impact(&self.at_density[upper]),
+        );
+        let lerp = |x: f64, y: f64| x + t * (y - x);
+        Impact {
+            efficiency: lerp(a.efficiency, b.efficiency),
+            impact_speed: lerp(a.impact_speed, b.impact_speed),
+            sticking: lerp(a.sticking, b.sticking),
+        }
+    }
+}
+
+/// The gas densities (kg/m³, ascending) of level 2's map tabulations: those of
+/// [`MAP_DENSITY_NODES`] temperatures evenly spaced in ln T over `temperatures` (K) at `pressure`
+/// (Pa); one density when the range is a single temperature.
+fn map_densities(temperatures: (f64, f64), pressure: f64) -> Result<Vec<f64>, String> {
+    let (lo, hi) = (
+        temperatures.0.min(temperatures.1),
+        temperatures.0.max(temperatures.1),
+    );
+    if !(lo > 0.0 && hi.is_finite()) {
+        return Err(format!(
+            "the impact maps need a positive, finite gas temperature range ({lo} K to {hi} K)"
+        ));
+    }
+    let nodes = if hi > lo { MAP_DENSITY_NODES } else { 1 };
+    let mut densities: Vec<f64> = (0..nodes)
+        .map(|k| {
+            let f = if nodes > 1 {
+                k as f64 / (nodes - 1) as f64
+            } else {
+                0.0
+            };
+            let t = (lo.ln() + f * (hi.ln() - lo.ln())).exp();
+            GasProperties::of_air(t, pressure).density
+        })
+        .collect();
+    densities.sort_by(f64::total_cmp);
+    Ok(densities)
 }
 
 /// The exchanger at one resolution: design plus what follows from it alone.
@@ -266,15 +349,17 @@ pub struct FoulingExchanger {
 
 impl FoulingExchanger {
     /// Checks the design's geometry and derives size classes, criteria and zone areas.
-    /// At level 2 the trajectory maps are built for the gas density at `reference_gas_temperature`
-    /// (K), the exhaust temperature at initialization.
+    /// At level 2 the trajectory maps are built at [`MAP_DENSITY_NODES`] gas densities, those of
+    /// exhaust temperatures evenly spaced in ln T over `map_gas_temperatures` (K, the range the
+    /// exhaust may take; one density if the range is a point).
     pub fn new(
         design: ExchangerDesign,
         resolution: Resolution,
         switches: Switches,
-        reference_gas_temperature: f64,
+        map_gas_temperatures: (f64, f64),
     ) -> Result<Self, String> {
         check_geometry(&design)?;
+        let map_densities = map_densities(map_gas_temperatures, design.pressure)?;
         if design.sizes.size_min > design.sizes.size_max {
             return Err(format!(
                 "particle_size_min = {} m exceeds particle_size_max = {} m",
@@ -288,8 +373,7 @@ impl FoulingExchanger {
                 density: design.particle_density,
             };
             let families = resolution.trajectories.map(|settings| {
-                let gas = GasProperties::of_air(reference_gas_temperature, design.pressure);
-                ClassFamilies::build(&particle, &design.evaporator, gas.density, &settings)
+                ClassFamilies::build(&particle, &design.evaporator, &map_densities, &settings)
             });
             SizeClass {
                 particle,
@@ -882,13 +966,13 @@ impl ImpactModel {
             FinType::H => geo.slot_width,
         };
         match &class.families {
-            Some(f) => {
-                let map = f
+            Some(f) => f.blend(self.gas.density, |maps| {
+                let map = maps
                     .slot
                     .as_ref()
-                    .map_or((&f.pipe, geo.tube_diameter), |s| (s, deceleration));
-                self.resolved(ex, class, (&f.pipe, geo.tube_diameter), map)
-            }
+                    .map_or((&maps.pipe, geo.tube_diameter), |s| (s, deceleration));
+                self.resolved(ex, class, (&maps.pipe, geo.tube_diameter), map)
+            }),
             None => self.on(ex, class, geo.tube_diameter, deceleration),
         }
     }
@@ -896,7 +980,9 @@ impl ImpactModel {
     fn edge(&self, ex: &FoulingExchanger, class: &SizeClass) -> Impact {
         let t = ex.design.evaporator.fin_thickness;
         match &class.families {
-            Some(f) => self.resolved(ex, class, (&f.edge, t), (&f.edge, t)),
+            Some(f) => f.blend(self.gas.density, |maps| {
+                self.resolved(ex, class, (&maps.edge, t), (&maps.edge, t))
+            }),
             None => self.on(ex, class, t, t),
         }
     }
