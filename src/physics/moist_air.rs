@@ -197,6 +197,13 @@ pub fn humidity_ratio_from_relative_humidity(
     (MOLAR_MASS_RATIO * p_w / margin).min(MAX_HUMIDITY_RATIO)
 }
 
+/// Specific enthalpy of liquid water on the datum of [`moist_air_enthalpy`] (liquid at 0 °C),
+/// h_f = c_w (T − 273.15) with c_w = [`LIQUID_WATER_HEAT_CAPACITY`] (ASHRAE 2017 ch. 1).
+/// `temperature` K; returns J/kg.
+pub fn condensate_enthalpy(temperature: f64) -> f64 {
+    LIQUID_WATER_HEAT_CAPACITY * (temperature - ZERO_CELSIUS)
+}
+
 /// Latent heat of condensation consistent with the enthalpy datum of [`moist_air_enthalpy`]:
 /// h_fg(t) = 2.501e6 + (1860 − 4186) t J/kg, t = T − 273.15 °C (vapour enthalpy of ASHRAE 2017
 /// ch. 1 eq. 32 less the liquid enthalpy c_w t; against the steam tables within 0.1 % for
@@ -228,8 +235,10 @@ pub struct RowExchange {
 ///   (T_in − T_w)(1 − e^{−NTU}), W_out = W_in, no condensate, T_out = T_in − Q/(ṁ_da c_p,moist);
 /// - wet, when T_w < T_dp(W_in): i_out = i_s(T_w) + (i_in − i_s(T_w)) e^{−NTU},
 ///   W_out = W_s(T_w) + (W_in − W_s(T_w)) e^{−NTU} (Lewis analogy), T_out from (i_out, W_out) by
-///   [`temperature_from_enthalpy`], Q = ṁ_da (i_in − i_out), condensate ṁ_da (W_in − W_out),
-///   latent part = condensate × h_fg(T_w) ([`latent_heat`]).
+///   [`temperature_from_enthalpy`], condensate ṁ_c = ṁ_da (W_in − W_out), and the wall heat
+///   Q = ṁ_da (i_in − i_out) − ṁ_c c_w (T_w − 273.15): the energy balance of the exhaust with
+///   its condensate draining off as liquid at the wall temperature ([`condensate_enthalpy`]);
+///   latent part = ṁ_c h_fg(T_w) ([`latent_heat`]).
 ///
 /// Both branches give the same Q at T_w = T_dp, so Q(T_w) is continuous and strictly decreasing
 /// (for ṁ_da, NTU > 0). With an isothermal wall the air never falls below the wall's saturation
@@ -240,16 +249,16 @@ pub struct RowExchange {
 /// the saturation curve (very humid exhaust, large NTU), i.e. (T_out, W_out) would be
 /// supersaturated. Then the vapour condenses in the bulk as fog: the outlet is put on the
 /// saturation curve at the same enthalpy i_out (T_out from
-/// [`saturation_temperature_from_enthalpy`], W_out = W_s(T_out)); Q is unchanged and the mist is
-/// counted in `condensate_rate`.
+/// [`saturation_temperature_from_enthalpy`], W_out = W_s(T_out)); the mist is counted in
+/// `condensate_rate` and leaves as liquid at T_out, the wall condensate at T_w.
 ///
 /// Inlet fog: W_in above W_s(T_in) is taken as saturated vapour plus liquid mist that passes
 /// through inert (neither evaporated nor counted as condensate): the model uses
 /// min(W_in, W_s(T_in)).
 ///
-/// Not included: the enthalpy carried off by the liquid condensate, ṁ_cond c_w (T_w − 273.15)
-/// (Braun–Klein–Mitchell neglect it; at T_w = 50 °C it is ≈ 9 % of the latent part), and the lower
-/// efficiency of wet fins — the caller passes an NTU whose η_o may be the wet-fin value.
+/// The liquid's enthalpy, which Braun–Klein–Mitchell neglect, is ≈ 9 % of the latent part at
+/// T_w = 50 °C. Not included: the lower efficiency of wet fins — the caller passes an NTU whose η_o
+/// may be the wet-fin value.
 ///
 /// Arguments: `dry_air_flow` ṁ_da kg/s, `inlet_temperature` K, `inlet_humidity_ratio` kg/kg_da,
 /// `ntu` = η_o h A/(ṁ_da c_p,moist) (negative or NaN counts as 0, +∞ allowed), `wall_temperature`
@@ -292,6 +301,7 @@ pub fn exhaust_row_exchange(
     let i_wall = saturation_enthalpy(wall_temperature, pressure);
     let i_out = i_wall + (i_in - i_wall) * decay;
     let mut w_out = w_wall + (w_in - w_wall) * decay;
+    let wall_condensate = dry_air_flow * (w_in - w_out).max(0.0);
     let mut t_out = temperature_from_enthalpy(i_out, w_out);
     if w_out > saturation_humidity_ratio(t_out, pressure) {
         // Fog: settle on the saturation curve at the same enthalpy; the saturated temperature lies
@@ -304,8 +314,11 @@ pub fn exhaust_row_exchange(
             .min(w_out);
     }
     let condensate = dry_air_flow * (w_in - w_out).max(0.0);
+    let mist = (condensate - wall_condensate).max(0.0);
+    let liquid_enthalpy_flow =
+        wall_condensate * condensate_enthalpy(wall_temperature) + mist * condensate_enthalpy(t_out);
     RowExchange {
-        heat_rate: dry_air_flow * (i_in - i_out),
+        heat_rate: dry_air_flow * (i_in - i_out) - liquid_enthalpy_flow,
         latent_heat_rate: condensate * latent_heat(wall_temperature),
         condensate_rate: condensate,
         outlet_temperature: t_out,
@@ -651,7 +664,22 @@ mod tests {
         let w_mix = saturation_humidity_ratio(t_w, P)
             + (w_in - saturation_humidity_ratio(t_w, P)) * (-ntu).exp();
         assert!(w_mix > saturation_humidity_ratio(temperature_from_enthalpy(i_out, w_mix), P));
-        assert_relative_eq!(r.heat_rate, m * (i_in - i_out), max_relative = 1e-12);
+        // Wall condensate drains at T_w, the mist at the outlet temperature.
+        let wall_liquid = m * (w_in - w_mix) * LIQUID_WATER_HEAT_CAPACITY * (t_w - K);
+        let mist_liquid = m
+            * (w_mix - r.outlet_humidity_ratio)
+            * LIQUID_WATER_HEAT_CAPACITY
+            * (r.outlet_temperature - K);
+        assert_relative_eq!(
+            r.heat_rate,
+            m * (i_in - i_out) - wall_liquid - mist_liquid,
+            max_relative = 1e-12
+        );
+        assert_relative_eq!(
+            r.condensate_rate,
+            m * (w_in - r.outlet_humidity_ratio),
+            max_relative = 1e-12
+        );
         assert_relative_eq!(
             moist_air_enthalpy(r.outlet_temperature, r.outlet_humidity_ratio),
             i_out,
@@ -718,9 +746,12 @@ mod tests {
             assert!(t_hp > t_c && t_w < t_in);
             assert_relative_eq!(q, e_c * c_c * (t_hp - t_c), max_relative = 1e-9);
             let i_out = moist_air_enthalpy(row.outlet_temperature, row.outlet_humidity_ratio);
+            // The exhaust's enthalpy drop less the condensate draining at the wall temperature.
+            let liquid = row.condensate_rate * LIQUID_WATER_HEAT_CAPACITY * (t_w - K);
+            assert!(liquid > 0.05 * row.latent_heat_rate && liquid < 0.15 * row.latent_heat_rate);
             assert_relative_eq!(
                 q,
-                m * (moist_air_enthalpy(t_in, w) - i_out),
+                m * (moist_air_enthalpy(t_in, w) - i_out) - liquid,
                 max_relative = 1e-9
             );
             assert!(q > dry_closed_form(m, w, ntu, c_c, e_c, r, t_in - t_c));
@@ -732,18 +763,20 @@ mod tests {
         // The exhaust passes four identical rows; each row's outlet feeds the next.
         let (m, ntu, c_c, e_c, t_c, r) = (0.8, 0.2, 1000.0, 0.3, K + 20.0, 0.0025);
         let (t0, w0) = (K + 80.0, 0.25);
-        let (mut t, mut w, mut q, mut cond) = (t0, w0, 0.0, 0.0);
+        let (mut t, mut w, mut q, mut cond, mut liquid) = (t0, w0, 0.0, 0.0, 0.0);
         for _ in 0..4 {
-            let (row, _) = wet_row_balance(m, t, w, ntu, c_c, e_c, t_c, r, P);
+            let (row, t_w) = wet_row_balance(m, t, w, ntu, c_c, e_c, t_c, r, P);
             q += row.heat_rate;
             cond += row.condensate_rate;
+            liquid += row.condensate_rate * LIQUID_WATER_HEAT_CAPACITY * (t_w - K);
             t = row.outlet_temperature;
             w = row.outlet_humidity_ratio;
         }
         assert_relative_eq!(cond, m * (w0 - w), max_relative = 1e-9);
+        assert!(liquid > 0.0);
         assert_relative_eq!(
             q,
-            m * (moist_air_enthalpy(t0, w0) - moist_air_enthalpy(t, w)),
+            m * (moist_air_enthalpy(t0, w0) - moist_air_enthalpy(t, w)) - liquid,
             max_relative = 1e-9
         );
     }
@@ -815,10 +848,15 @@ mod tests {
                                     row.outlet_temperature,
                                     row.outlet_humidity_ratio,
                                 );
-                                assert_relative_eq!(
-                                    row.heat_rate,
-                                    m * (moist_air_enthalpy(t_in, w_in) - i_out),
-                                    max_relative = 1e-9
+                                // The liquid leaves at T_w (wall) or T_out (mist), in between.
+                                let drop = m * (moist_air_enthalpy(t_in, w_in) - i_out);
+                                let liquid = |t: f64| {
+                                    row.condensate_rate * LIQUID_WATER_HEAT_CAPACITY * (t - K)
+                                };
+                                let slack = 1e-9 * drop.abs();
+                                assert!(row.heat_rate <= drop - liquid(t_w) + slack);
+                                assert!(
+                                    row.heat_rate >= drop - liquid(row.outlet_temperature) - slack
                                 );
                             }
                             let direct = exhaust_row_exchange(m, t_in, w, ntu, K + 10.0, P);
