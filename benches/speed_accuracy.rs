@@ -199,6 +199,8 @@ struct Measurement {
     init_seconds: f64,
     /// Per scenario, ns per doStep.
     ns_per_step: Vec<f64>,
+    /// ns per FMU state (a clone of the initialized model).
+    state_ns: f64,
     peak_bytes: usize,
     results: Vec<(f64, f64)>,
 }
@@ -240,8 +242,19 @@ fn measure(c: &Config, scenarios: &[Scenario]) -> Measurement {
             best
         })
         .collect();
+    // An FMU state is a clone of the model (fmi2GetFMUstate): best of 3 batches of 200.
+    let state_ns = (0..3)
+        .map(|_| {
+            let t0 = Instant::now();
+            let copies: Vec<Model> = (0..200).map(|_| initialized.clone()).collect();
+            let ns = t0.elapsed().as_secs_f64() * 1e9 / 200.0;
+            drop(std::hint::black_box(copies));
+            ns
+        })
+        .fold(f64::INFINITY, f64::min);
     Measurement {
         init_seconds,
+        state_ns,
         ns_per_step,
         peak_bytes,
         results,
@@ -286,14 +299,14 @@ fn main() {
     let reference_config = **reference_config;
     let steps_per_day = 86_400.0 / 60.0;
     let mut csv = String::from(
-        "config,fidelity,size_bins,angular_zones,trajectories,init_s,ns_per_step_held,ns_per_step_varying,s_per_simulated_day,peak_bytes,\
+        "config,fidelity,size_bins,angular_zones,trajectories,init_s,ns_per_step_held,ns_per_step_varying,s_per_simulated_day,state_ns,peak_bytes,\
          err_mass_paper,err_energy_paper,err_mass_day,err_energy_day\n",
     );
     println!(
-        "| configuration | init (ms) | ns / doStep, held inputs | ns / doStep, varying | s / simulated day | peak heap / instance (KiB) | \
+        "| configuration | init (ms) | ns / doStep, held inputs | ns / doStep, varying | s / simulated day | ns / FMU state | peak heap / instance (KiB) | \
          err mass 5 h | err energy 5 h | err mass 24 h | err energy 24 h |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for (c, m) in &rows {
         let err = |i: usize, j: usize| {
             let (r, v) = if j == 0 {
@@ -306,7 +319,7 @@ fn main() {
         // A simulated day is the varying day's cost (held inputs are cheaper).
         let per_day = m.ns_per_step[1] * 1e-9 * steps_per_day;
         csv.push_str(&format!(
-            "{},{},{},{},{},{:.6e},{:.1},{:.1},{:.6e},{},{:.6e},{:.6e},{:.6e},{:.6e}\n",
+            "{},{},{},{},{},{:.6e},{:.1},{:.1},{:.6e},{:.1},{},{:.6e},{:.6e},{:.6e},{:.6e}\n",
             c.label,
             c.fidelity,
             c.size_bins,
@@ -316,6 +329,7 @@ fn main() {
             m.ns_per_step[0],
             m.ns_per_step[1],
             per_day,
+            m.state_ns,
             m.peak_bytes,
             err(0, 0),
             err(0, 1),
@@ -323,12 +337,13 @@ fn main() {
             err(1, 1)
         ));
         println!(
-            "| {} | {:.3} | {:.0} | {:.0} | {:.2e} | {:.1} | {:.2e} | {:.2e} | {:.2e} | {:.2e} |",
+            "| {} | {:.3} | {:.0} | {:.0} | {:.2e} | {:.0} | {:.1} | {:.2e} | {:.2e} | {:.2e} | {:.2e} |",
             c.label,
             m.init_seconds * 1e3,
             m.ns_per_step[0],
             m.ns_per_step[1],
             per_day,
+            m.state_ns,
             m.peak_bytes as f64 / 1024.0,
             err(0, 0),
             err(0, 1),

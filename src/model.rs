@@ -15,6 +15,7 @@ use crate::physics::particle::SizeDistribution;
 use crate::physics::trajectory::TrajectorySettings;
 use serde::{Deserialize, Serialize};
 use std::fmt;
+use std::sync::Arc;
 
 /// Parameters (fixed after initialization). Defaults come from the variable table's start values.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -166,8 +167,9 @@ pub struct Model {
     blocked_reported: Vec<bool>,
     /// Whether the algebraic outputs must be recomputed (inputs changed since the last step).
     outputs_stale: bool,
-    /// Derived, parameter-only quantities; `None` before initialization.
-    plan: Option<FoulingExchanger>,
+    /// Derived, parameter-only quantities; `None` before initialization. Immutable once built and
+    /// shared: a clone (an FMU state) copies a pointer, not level 2's megabytes of maps.
+    plan: Option<Arc<FoulingExchanger>>,
     /// The operating point and heat rate the last step or refresh ended with, reused while the
     /// inputs stay bit for bit the same (hosts set held inputs again every step). Derived from the
     /// fields above, so not part of a saved state and not compared.
@@ -346,7 +348,7 @@ impl Model {
             .map_err(ModelError::InvalidParameters)?;
         self.zone_mass = vec![0.0; exchanger.stored_zones()];
         self.blocked_reported = vec![false; exchanger.stored_zones()];
-        self.plan = Some(exchanger);
+        self.plan = Some(Arc::new(exchanger));
         self.cache = StepCache::default();
         self.time = start_time;
         self.outputs = Outputs::default();
@@ -653,6 +655,30 @@ mod tests {
             }
             assert!(cached.outputs.deposited_mass > 0.0);
         }
+    }
+
+    #[test]
+    fn a_clone_shares_the_derived_exchanger_and_steps_on_its_own() {
+        let mut model = Model::new();
+        model.params.fidelity = 2;
+        model.params.size_bins = 2;
+        model.params.trajectory_count = 4;
+        model.initialize(0.0).unwrap();
+        let mut copy = model.clone();
+        // An FMU state copies a pointer to the maps, not the maps (megabytes at level 2).
+        assert!(Arc::ptr_eq(
+            model.plan.as_ref().unwrap(),
+            copy.plan.as_ref().unwrap()
+        ));
+        copy.step(3600.0).unwrap();
+        assert_eq!(model.time(), 0.0);
+        assert!(copy.outputs.deposited_mass > model.outputs.deposited_mass);
+        // Re-initializing builds a plan of its own; the clone keeps the old one.
+        model.initialize(0.0).unwrap();
+        assert!(!Arc::ptr_eq(
+            model.plan.as_ref().unwrap(),
+            copy.plan.as_ref().unwrap()
+        ));
     }
 
     #[test]
