@@ -20,7 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from fmpy import read_model_description, simulate_fmu  # noqa: E402
 
-from fhx_paths import DEFAULT_FMU, ROOT, fmu_is_built  # noqa: E402
+from fhx_common import DEFAULT_FMU, ROOT, constant_signal, fmu_is_built  # noqa: E402
 INPUTS = {
     "gas_velocity": 3.0,  # m/s
     "gas_temperature": 353.15,  # K, 80 degC
@@ -61,8 +61,7 @@ def all_inputs(fmu: Path) -> dict:
 
 
 def run(fmu: Path, fin_type: int, fidelity: int, inputs: dict) -> np.ndarray:
-    dtype = [("time", np.float64)] + [(name, np.float64) for name in inputs]
-    signal = np.array([(t, *inputs.values()) for t in (0.0, STOP_TIME)], dtype=dtype)
+    signal = constant_signal(read_model_description(str(fmu)), inputs, STOP_TIME)
     return simulate_fmu(
         str(fmu),
         start_time=0.0,

@@ -45,7 +45,7 @@ import numpy as np  # noqa: E402
 from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
 from fmpy.fmi2 import FMU2Slave  # noqa: E402
 
-from fhx_paths import DEFAULT_FMU, ROOT, fmu_is_built  # noqa: E402
+from fhx_common import DEFAULT_FMU, ROOT, constant_signal, fmu_is_built  # noqa: E402
 
 SIZES_UM = (100, 150, 200)
 ASPECT_RATIOS = tuple(np.round(np.linspace(1.0, 4.0, 31), 6))  # Fig. 2 abscissa
@@ -146,22 +146,6 @@ def exponents(probe: CriterionProbe) -> list:
         [ar, size_exponent(probe, ar), size_exponent(probe, ar, approach_adhesion_energy=0.0)]
         for ar in (1.0, 2.0, 3.0, 4.0)
     ]
-
-
-def constant_signal(md, values: dict, stop: float) -> np.ndarray:
-    """fmpy input signal holding ``values`` from 0 to ``stop``; every other input of the FMU at its
-    start value (so fmpy does not warn of a missing input), Booleans as Booleans."""
-    inputs = [v for v in md.modelVariables if v.causality == "input"]
-    dtype = [("time", np.float64)]
-    row = []
-    for v in inputs:
-        if v.type == "Boolean":
-            dtype.append((v.name, np.bool_))
-            row.append(bool(values.get(v.name, str(v.start).lower() in ("true", "1"))))
-        else:
-            dtype.append((v.name, np.float64))
-            row.append(float(values.get(v.name, v.start)))
-    return np.array([(t, *row) for t in (0.0, stop)], dtype=dtype)
 
 
 def experiment(fmu_dir: str, md, fin_type: int, tube_rows=None) -> np.ndarray:

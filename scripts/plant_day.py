@@ -62,7 +62,7 @@ import numpy as np  # noqa: E402
 from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
-from fhx_paths import DEFAULT_FMU, ROOT, fmu_is_built  # noqa: E402
+from fhx_common import DEFAULT_FMU, ROOT, fmu_is_built  # noqa: E402
 DAY = 86400.0
 
 # (hour, gas velocity m/s, gas temperature degC, dust mg/m3): knots of the daily profile

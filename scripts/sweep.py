@@ -43,7 +43,7 @@ import time
 import types
 from pathlib import Path
 
-from fhx_paths import DEFAULT_FMU, ROOT, fmu_is_built  # noqa: E402
+from fhx_common import DEFAULT_FMU, ROOT, constant_signal, fmu_is_built  # noqa: E402
 
 GRID_DEFAULTS = {
     "fin_type": [1, 2],
@@ -110,21 +110,11 @@ def _worker_fmu(fmu_path: str):
 
 def simulate_point(fmu_path: str, point: dict, hours: float, step: float) -> dict:
     """One grid point: a constant-input run of `hours`; the table row as a dict."""
-    import numpy as np
     from fmpy import simulate_fmu
 
     unzipdir, md = _worker_fmu(fmu_path)
     stop = hours * 3600.0
-    values = CONDITIONS | {"gas_velocity": point["gas_velocity"]}
-    inputs = [v for v in md.modelVariables if v.causality == "input"]
-    dtype = [("time", np.float64)] + [
-        (v.name, np.bool_ if v.type == "Boolean" else np.float64) for v in inputs]
-    row = [
-        values[v.name] if v.name in values
-        else (str(v.start).lower() in ("true", "1") if v.type == "Boolean" else float(v.start))
-        for v in inputs
-    ]
-    signal = np.array([(t, *row) for t in (0.0, stop)], dtype=dtype)
+    signal = constant_signal(md, CONDITIONS | {"gas_velocity": point["gas_velocity"]}, stop)
     d = point["particle_size_um"] * 1e-6
     start = {"fin_type": point["fin_type"], "fidelity": point["fidelity"],
              "particle_size_min": d, "particle_size_max": d}

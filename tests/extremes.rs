@@ -156,6 +156,24 @@ fn close(a: f64, b: f64, rel: f64) -> bool {
     (a - b).abs() <= rel * a.abs().max(b.abs())
 }
 
+/// Which deposit output (total, central windward, rest) of `a` and `b` differs by more than 1e-9
+/// relative, with both values; `None` when all agree (the exact-in-step deposit, MODEL.md §7).
+fn deposit_mismatch(a: &Model, b: &Model) -> Option<String> {
+    let (a, b) = (&a.outputs, &b.outputs);
+    [
+        ("deposit", a.deposited_mass, b.deposited_mass),
+        (
+            "central deposit",
+            a.deposited_mass_center,
+            b.deposited_mass_center,
+        ),
+        ("edge deposit", a.deposited_mass_edge, b.deposited_mass_edge),
+    ]
+    .into_iter()
+    .find(|&(_, x, y)| !close(x, y, 1e-9))
+    .map(|(what, x, y)| format!("{what} {x} vs {y}"))
+}
+
 // ---- communication step sizes ---------------------------------------------------------------
 
 #[test]
@@ -172,13 +190,10 @@ fn one_step_of_any_size_agrees_with_fine_steps_at_every_level() {
             let context = format!("level {level}, h = {h:e} s");
             assert_sane(&one, &context);
             assert_balance_closed(&one, &context);
+            if let Some(mismatch) = deposit_mismatch(&one, &fine) {
+                panic!("{context}: {mismatch}");
+            }
             let (a, b) = (&one.outputs, &fine.outputs);
-            assert!(
-                close(a.deposited_mass, b.deposited_mass, 1e-9),
-                "{context}: deposit {} vs {}",
-                a.deposited_mass,
-                b.deposited_mass
-            );
             assert!(a.deposited_mass > 0.0, "{context}");
             assert_relative_eq!(a.recovered_heat, b.recovered_heat, max_relative = 1e-9);
             let tight = if h <= FIVE_HOURS { 1e-8 } else { 1e-3 };
@@ -1085,19 +1100,9 @@ fn check_split_span(
             q_max = q_max.max(split.outputs.recovered_heat);
         }
     }
+    let mismatch = deposit_mismatch(&one, &split);
+    prop_assert!(mismatch.is_none(), "{}", mismatch.unwrap_or_default());
     let (a, b) = (&one.outputs, &split.outputs);
-    prop_assert!(
-        close(a.deposited_mass, b.deposited_mass, 1e-9),
-        "{} vs {}",
-        a.deposited_mass,
-        b.deposited_mass
-    );
-    prop_assert!(close(
-        a.deposited_mass_center,
-        b.deposited_mass_center,
-        1e-9
-    ));
-    prop_assert!(close(a.deposited_mass_edge, b.deposited_mass_edge, 1e-9));
     prop_assert!(close(a.recovered_heat, b.recovered_heat, 1e-9));
     let (de_one, de_split) = (a.recovered_energy - e0, b.recovered_energy - e0);
     let ulps = (points.len() + 2) as f64 * f64::EPSILON * b.recovered_energy.abs();
