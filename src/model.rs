@@ -634,26 +634,38 @@ mod tests {
             cached.params.trajectory_count = trajectories;
             cached.initialize(0.0).unwrap();
             let mut fresh = cached.clone();
-            // Held inputs (set again every step, as hosts do), a change, cleaning on and off.
+            // Held inputs (set again every step, as hosts do) with cleaning in a held stretch,
+            // exhaust-only changes every step (cold side reused), cold-air changes.
+            let mut hits = 0;
             for k in 0..40 {
+                let exhaust_ramp = if (25..30).contains(&k) { k as f64 } else { 0.0 };
                 for m in [&mut cached, &mut fresh] {
                     m.inputs.gas_velocity = if k < 15 { 3.0 } else { 4.5 };
-                    m.inputs.gas_temperature = if k < 25 { 353.15 } else { 343.15 } + k as f64;
+                    m.inputs.gas_temperature = 343.15 + exhaust_ramp;
                     m.inputs.cold_air_temperature = if k < 20 { 293.15 } else { 283.15 };
                     m.inputs.cold_air_velocity = if k < 35 { 2.5 } else { 3.0 };
-                    m.inputs.cleaning = k == 30;
+                    m.inputs.cleaning = k == 12 || k == 33;
                     m.mark_inputs_changed();
                     if k % 7 == 0 {
                         m.refresh_outputs();
                     }
                 }
                 fresh.cache = StepCache::default();
+                let conditions = cached.conditions();
+                hits += usize::from(
+                    cached
+                        .cache
+                        .0
+                        .as_ref()
+                        .is_some_and(|c| c.conditions.is_identical_to(&conditions)),
+                );
                 cached.step(600.0).unwrap();
                 fresh.step(600.0).unwrap();
                 assert_eq!(bits(&cached), bits(&fresh), "level {fidelity}, step {k}");
                 assert!(cached.cache.0.is_some());
             }
             assert!(cached.outputs.deposited_mass > 0.0);
+            assert!(hits > 20, "held stretches reuse the point ({hits} hits)");
         }
     }
 
