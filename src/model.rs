@@ -583,10 +583,10 @@ impl Model {
                 && Ok(plan.resolution) == self.resolution()
                 && plan.switches == self.switches()
                 && plan.classes.len() == plan.resolution.size_bins.unwrap_or(1)
-                && plan
-                    .classes
-                    .iter()
-                    .all(|c| c.families.is_some() == plan.resolution.trajectories.is_some());
+                && plan.classes.iter().all(|c| {
+                    c.families.is_some() == plan.resolution.trajectories.is_some()
+                        && c.families.as_ref().is_none_or(|f| f.is_well_formed())
+                });
             if !consistent {
                 return Err(ModelError::InvalidState(
                     "derived exchanger does not match the parameters".into(),

@@ -264,14 +264,14 @@ impl ClassFamilies {
         }
     }
 
-    /// The tabulated densities, kg/m³ (ascending).
-    pub fn densities(&self) -> impl Iterator<Item = f64> + '_ {
-        self.ln_density.iter().map(|l| l.exp())
-    }
-
-    /// The maps at tabulation `index` (ascending density).
-    pub fn at_density(&self, index: usize) -> Option<&CollectorFamilies> {
-        self.at_density.get(index)
+    /// Whether the tabulation is usable: at least one density, one set of maps per density, the
+    /// densities finite and strictly ascending (what [`ClassFamilies::build`] makes; a restored
+    /// state is checked with it).
+    pub fn is_well_formed(&self) -> bool {
+        !self.ln_density.is_empty()
+            && self.ln_density.len() == self.at_density.len()
+            && self.ln_density.iter().all(|l| l.is_finite())
+            && self.ln_density.windows(2).all(|w| w[0] < w[1])
     }
 
     /// `impact` of the maps at `gas_density` (kg/m³): interpolated linearly in ln ρ_g between the
@@ -1222,4 +1222,54 @@ pub fn ballistic_sticking(
         }
     };
     (integral / efficiency).clamp(0.0, 1.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn density_tabulations_are_checked_for_shape() {
+        let geo = BankGeometry {
+            fin_type: FinType::H,
+            tube_diameter: 0.025,
+            fin_side: 0.06,
+            fin_thickness: 0.001,
+            fin_pitch: 0.008,
+            slot_width: 0.008,
+            finned_length: 0.6,
+            tubes_per_row: 8,
+            rows: 4,
+        };
+        let particle = Particle {
+            size: 150e-6,
+            aspect_ratio: 2.0,
+            density: 1000.0,
+        };
+        let settings = TrajectorySettings {
+            offsets: 2,
+            tolerance: 1e-4,
+        };
+        let densities = map_densities((273.15, 473.15), 101_325.0).unwrap();
+        assert_eq!(densities.len(), MAP_DENSITY_NODES);
+        assert!(densities.windows(2).all(|w| w[0] < w[1]));
+        assert_eq!(map_densities((353.15, 353.15), 101_325.0).unwrap().len(), 1);
+        assert!(map_densities((0.0, 353.15), 101_325.0).is_err());
+        let built = ClassFamilies::build(&particle, &geo, &densities, &settings);
+        assert!(built.is_well_formed());
+        assert!(built.at_density.iter().all(|m| m.slot.is_some()));
+        // What a tampered state could hold: none, mismatched, unordered or non-finite densities.
+        let mut empty = built.clone();
+        empty.ln_density.clear();
+        empty.at_density.clear();
+        let mut short = built.clone();
+        short.at_density.pop();
+        let mut unordered = built.clone();
+        unordered.ln_density.swap(0, 1);
+        let mut nan = built.clone();
+        nan.ln_density[2] = f64::NAN;
+        for bad in [empty, short, unordered, nan] {
+            assert!(!bad.is_well_formed());
+        }
+    }
 }
