@@ -900,9 +900,11 @@ struct Impact {
 struct ImpactModel {
     /// Effective Stokes number times the collector diameter, Stk_eff·D, m.
     stokes_length: f64,
-    /// Stokes number (Stokes drag) times the collector diameter, Stk·D, m (level 2: the
-    /// trajectories carry their own Reynolds correction).
+    /// Stokes number (Stokes drag) times the collector diameter, Stk·D, m (the stagnation-line
+    /// speed and level 2's trajectories carry their own Reynolds correction).
     stokes_per_length: f64,
+    /// Free-stream particle Reynolds number Re_p = ρ_g U d_v/μ.
+    particle_reynolds: f64,
     velocity: f64,
     spread: f64,
     gas: GasProperties,
@@ -918,6 +920,7 @@ impl ImpactModel {
         ImpactModel {
             stokes_length,
             stokes_per_length,
+            particle_reynolds: re,
             velocity,
             spread: ex.design.turbulence_intensity * velocity,
             gas: *gas,
@@ -932,8 +935,11 @@ impl ImpactModel {
         deceleration_diameter: f64,
     ) -> Impact {
         let efficiency = collision_efficiency(self.stokes_length / capture_diameter);
-        let impact_speed =
-            self.velocity * impact_speed_ratio(self.stokes_length / deceleration_diameter);
+        let impact_speed = self.velocity
+            * impact_speed_ratio(
+                self.stokes_per_length / deceleration_diameter,
+                self.particle_reynolds,
+            );
         let criteria = self.criteria(ex, class, impact_speed);
         let sticking = ballistic_sticking(
             efficiency,

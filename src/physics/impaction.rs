@@ -1,10 +1,9 @@
 //! Where and how fast fibers hit a tube: Stokes number, Israel–Rosner collision efficiency, the
 //! stagnation-line impact speed and the turbulence-smoothed sticking fraction (MODEL.md §5).
 
-use std::sync::OnceLock;
+use super::stagnation_line::{self, P_MAX, P_POINTS, Q_MAX, Q_MIN, Q_POINTS};
 
-/// Critical Stokes number of potential flow onto a cylinder: below it no particle touches.
-pub const CRITICAL_STOKES: f64 = 0.125;
+pub use super::stagnation_line::CRITICAL_STOKES;
 
 /// Stokes number on a collector of diameter `collector_diameter` (m):
 /// Stk = ρ_p d_v² U / (9 μ D) (MODEL.md §5). Densities kg/m³, `equivalent_diameter` m, `velocity`
@@ -60,90 +59,58 @@ pub fn collision_efficiency(effective_stokes: f64) -> f64 {
     1.0 / (1.0 + 1.25 / x - 0.014 / (x * x) + 0.508e-4 / (x * x * x))
 }
 
-/// Impact speed on the stagnation line as a fraction of the approach velocity, V_imp/U, from the
-/// 1-D equation of motion in the potential flow ahead of a cylinder, u = U(1 − R²/x²), with
-/// linear drag of relaxation number `effective_stokes` (MODEL.md §5). Integrated by RK4 from 50
-/// radii upstream; 0 when the particle does not reach the wall. Used to build the table of
-/// [`impact_speed_ratio`] and to test it.
-pub fn integrate_impact_speed_ratio(effective_stokes: f64) -> f64 {
-    integrate_stagnation_line(effective_stokes, 0.02)
+/// Impact speed on the stagnation line as a fraction of the approach velocity, V_imp/U, at the
+/// Stokes number `stokes` (on the tube diameter) and free-stream particle Reynolds number
+/// `particle_reynolds`, by direct integration ([`stagnation_line::impact_speed`], Schiller–Naumann
+/// drag on the local slip, MODEL.md §5). The reference [`impact_speed_ratio`] is tested against.
+pub fn integrate_impact_speed_ratio(stokes: f64, particle_reynolds: f64) -> f64 {
+    stagnation_line::impact_speed(stokes, particle_reynolds, stagnation_line::TABLE_RESOLUTION)
 }
 
-/// RK4 along the stagnation line with the step limited to `resolution` times the particle
-/// relaxation time and times the time to cover the local distance to the wall (which sets the gas
-/// velocity gradient); the crossing of the wall is interpolated linearly.
-fn integrate_stagnation_line(stk: f64, resolution: f64) -> f64 {
-    if stk <= CRITICAL_STOKES {
-        return 0.0;
+// The table, written by build.rs from the same integrator: `STAGNATION_TABLE[j][i]` at
+// p = ln(1 + Re_p) of row j and q = ln(Stk − 1/8) of column i (`stagnation_line::grid_p/grid_q`).
+include!(concat!(env!("OUT_DIR"), "/stagnation_table.rs"));
+
+/// V_imp/U along one table row at q = ln(Stk − 1/8) = ln `excess`: linear in q inside the grid,
+/// ∝ excess below it (the speed vanishes linearly at the critical Stokes number) and
+/// 1 − deficit/excess above it (the heavy-particle limit).
+fn along_row(row: &[f64; Q_POINTS], excess: f64) -> f64 {
+    let q = excess.ln();
+    if q <= Q_MIN {
+        return row[0] * excess / Q_MIN.exp();
     }
-    // State: distance ξ from the tube axis in radii, particle speed v towards the tube in U.
-    let rhs = |xi: f64, v: f64| (-v, ((1.0 - 1.0 / (xi * xi)) - v) / stk);
-    let mut xi: f64 = 50.0;
-    let mut v: f64 = 1.0 - 1.0 / (xi * xi);
-    let mut time = 0.0;
-    while time < 2000.0 {
-        let gap_time = (xi - 1.0 + 1e-3) / v.max(1e-3);
-        let dt = resolution * stk.min(gap_time);
-        let (a1, b1) = rhs(xi, v);
-        let (a2, b2) = rhs(xi + 0.5 * dt * a1, v + 0.5 * dt * b1);
-        let (a3, b3) = rhs(xi + 0.5 * dt * a2, v + 0.5 * dt * b2);
-        let (a4, b4) = rhs(xi + dt * a3, v + dt * b3);
-        let xi_next = xi + dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
-        let v_next = v + dt / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4);
-        if xi_next <= 1.0 {
-            let fraction = (xi - 1.0) / (xi - xi_next);
-            return (v + fraction * (v_next - v)).max(0.0);
-        }
-        xi = xi_next;
-        v = v_next;
-        time += dt;
-        if v < 1e-10 {
-            // Stopped short of the wall (Stk_eff just above 1/8): the impact speed is nil.
-            return 0.0;
-        }
+    if q >= Q_MAX {
+        let deficit = 1.0 - row[Q_POINTS - 1];
+        return 1.0 - deficit * Q_MAX.exp() / excess;
     }
-    0.0
+    let position = (q - Q_MIN) / (Q_MAX - Q_MIN) * (Q_POINTS - 1) as f64;
+    let i = (position as usize).min(Q_POINTS - 2);
+    let t = position - i as f64;
+    row[i] + t * (row[i + 1] - row[i])
 }
 
-/// Tabulation grid of [`impact_speed_ratio`]: q = ln(Stk_eff − 1/8) from ln 1e-4 to ln 1e4.
-const TABLE_POINTS: usize = 161;
-const TABLE_Q_MIN: f64 = -9.210_340_371_976_184; // ln 1e-4
-const TABLE_Q_MAX: f64 = 9.210_340_371_976_184; // ln 1e4
-
-fn impact_speed_table() -> &'static [f64; TABLE_POINTS] {
-    // A static array, not a heap allocation: hosts that unload the library after every instance
-    // (fmpy does) lose nothing.
-    static TABLE: OnceLock<[f64; TABLE_POINTS]> = OnceLock::new();
-    TABLE.get_or_init(|| {
-        std::array::from_fn(|i| {
-            let q =
-                TABLE_Q_MIN + (TABLE_Q_MAX - TABLE_Q_MIN) * i as f64 / (TABLE_POINTS - 1) as f64;
-            integrate_impact_speed_ratio(CRITICAL_STOKES + q.exp())
-        })
-    })
-}
-
-/// V_imp/U on the stagnation line (MODEL.md §5): the integration of
-/// [`integrate_impact_speed_ratio`] tabulated once per process over ln(Stk_eff − 1/8) and
-/// interpolated linearly; → 0 as Stk_eff → 1/8, → 1 as Stk_eff → ∞.
-pub fn impact_speed_ratio(effective_stokes: f64) -> f64 {
-    let excess = effective_stokes - CRITICAL_STOKES;
+/// V_imp/U on the stagnation line (MODEL.md §5) at the Stokes number `stokes` and free-stream
+/// particle Reynolds number `particle_reynolds`: [`integrate_impact_speed_ratio`] tabulated at
+/// build time over ln(Stk − 1/8) and ln(1 + Re_p) and interpolated bilinearly (Re_p above 1e4
+/// is taken as 1e4); → 0 as Stk → 1/8, → 1 as Stk → ∞.
+pub fn impact_speed_ratio(stokes: f64, particle_reynolds: f64) -> f64 {
+    let excess = stokes - CRITICAL_STOKES;
     if excess <= 0.0 || excess.is_nan() {
         return 0.0;
     }
-    let table = impact_speed_table();
-    let q = excess.ln();
-    if q <= TABLE_Q_MIN {
-        return table[0] * excess / TABLE_Q_MIN.exp();
+    let p = if particle_reynolds > 0.0 {
+        particle_reynolds.ln_1p().min(P_MAX)
+    } else {
+        0.0
+    };
+    let position = p / P_MAX * (P_POINTS - 1) as f64;
+    let j = (position as usize).min(P_POINTS - 2);
+    let t = position - j as f64;
+    let lower = along_row(&STAGNATION_TABLE[j], excess);
+    if t == 0.0 {
+        return lower;
     }
-    if q >= TABLE_Q_MAX {
-        let deficit = 1.0 - table[TABLE_POINTS - 1];
-        return 1.0 - deficit * TABLE_Q_MAX.exp() / excess;
-    }
-    let position = (q - TABLE_Q_MIN) / (TABLE_Q_MAX - TABLE_Q_MIN) * (TABLE_POINTS - 1) as f64;
-    let i = (position as usize).min(TABLE_POINTS - 2);
-    let t = position - i as f64;
-    table[i] + t * (table[i + 1] - table[i])
+    lower + t * (along_row(&STAGNATION_TABLE[j + 1], excess) - lower)
 }
 
 /// Schiller–Naumann drag factor f = 1 + 0.15 Re^0.687 relative to Stokes drag (MODEL.md §5
@@ -231,38 +198,86 @@ mod tests {
         assert!(values.windows(2).all(|w| w[1] > w[0]), "{values:?}");
     }
 
+    const REYNOLDS: [f64; 7] = [0.0, 0.37, 3.3, 17.0, 44.0, 260.0, 2900.0];
+
     #[test]
-    fn impact_speed_table_agrees_with_the_integration() {
-        for stk in [
-            0.126, 0.13, 0.2, 0.37, 0.8, 1.7, 4.2, 9.9, 33.0, 250.0, 4000.0,
-        ] {
-            assert_relative_eq!(
-                impact_speed_ratio(stk),
-                integrate_impact_speed_ratio(stk),
-                epsilon = 2e-3
-            );
+    fn impact_speed_table_agrees_with_the_integration_between_its_nodes() {
+        // Off-grid in both directions; bilinear interpolation of the build-time table.
+        let mut worst: f64 = 0.0;
+        for re in REYNOLDS {
+            for stk in [
+                0.126, 0.13, 0.2, 0.37, 0.8, 1.7, 4.2, 9.9, 33.0, 250.0, 4000.0,
+            ] {
+                let table = impact_speed_ratio(stk, re);
+                let direct = integrate_impact_speed_ratio(stk, re);
+                worst = worst.max((table - direct).abs());
+            }
+        }
+        // Measured: 2.3e-4 of U (at Re_p 2900, where V(Re_p) bends most between rows).
+        assert!(worst <= 3e-4, "worst table error {worst}");
+        // Where the paper's fibers are (Stk ≥ 4, Re_p ≤ 50): 1.7e-4 relative measured.
+        for re in &REYNOLDS[..5] {
+            for stk in [4.2, 9.9, 33.0, 250.0] {
+                assert_relative_eq!(
+                    impact_speed_ratio(stk, *re),
+                    integrate_impact_speed_ratio(stk, *re),
+                    max_relative = 2.5e-4
+                );
+            }
         }
     }
 
     #[test]
     fn stagnation_line_integration_is_converged() {
-        for stk in [0.13, 0.2, 0.5, 1.0, 3.0, 10.0, 100.0, 1e4] {
-            let default = integrate_impact_speed_ratio(stk);
-            let fine = integrate_stagnation_line(stk, 0.002);
-            assert_relative_eq!(default, fine, epsilon = 2e-5);
+        for re in REYNOLDS {
+            for stk in [0.13, 0.2, 0.5, 1.0, 3.0, 10.0, 100.0, 1e4] {
+                let default = integrate_impact_speed_ratio(stk, re);
+                let fine = stagnation_line::impact_speed(stk, re, 0.002);
+                assert_relative_eq!(default, fine, epsilon = 2e-5);
+            }
         }
     }
 
     #[test]
     fn impact_speed_ratio_limits_and_monotone() {
-        assert_eq!(impact_speed_ratio(0.1), 0.0);
-        assert!(impact_speed_ratio(0.1251) < 1e-3);
-        assert!(impact_speed_ratio(1e7) > 0.9999);
-        let values: Vec<f64> = (0..200)
-            .map(|i| impact_speed_ratio(0.125 * 1.08f64.powi(i)))
-            .collect();
-        assert!(values.windows(2).all(|w| w[1] >= w[0]));
-        assert!(values.iter().all(|v| (0.0..=1.0).contains(v)));
+        for re in REYNOLDS {
+            assert_eq!(impact_speed_ratio(0.1, re), 0.0);
+            assert!(impact_speed_ratio(0.1251, re) < 1e-3);
+            assert!(impact_speed_ratio(1e7, re) > 0.9999);
+            let values: Vec<f64> = (0..200)
+                .map(|i| impact_speed_ratio(0.125 * 1.08f64.powi(i), re))
+                .collect();
+            assert!(values.windows(2).all(|w| w[1] >= w[0]));
+            assert!(values.iter().all(|v| (0.0..=1.0).contains(v)));
+        }
+        // More drag on the slip decelerates more: the speed falls as Re_p rises.
+        for stk in [0.5, 3.0, 30.0] {
+            let speeds: Vec<f64> = REYNOLDS
+                .iter()
+                .map(|&re| impact_speed_ratio(stk, re))
+                .collect();
+            assert!(speeds.windows(2).all(|w| w[1] < w[0]), "{speeds:?}");
+        }
+        // Beyond the table, Re_p is held at its end; NaN or negative Re_p is Stokes drag.
+        assert_eq!(impact_speed_ratio(3.0, 1e6), impact_speed_ratio(3.0, 1e4));
+        assert_eq!(impact_speed_ratio(3.0, -1.0), impact_speed_ratio(3.0, 0.0));
+        assert_eq!(
+            impact_speed_ratio(3.0, f64::NAN),
+            impact_speed_ratio(3.0, 0.0)
+        );
+    }
+
+    #[test]
+    fn the_local_drag_law_sits_above_the_averaged_correction() {
+        // The stagnation-line speed with Schiller–Naumann drag on the local slip against linear
+        // drag at Stk_eff = c_Re Stk (MODEL.md §5's averaged correction) at the paper's
+        // conditions (Stk 20–60, Re_p 25–45): the averaged correction decelerates 0.3–0.6 % more.
+        for (stk, re) in [(20.7, 25.8), (36.7, 34.4), (57.4, 43.0)] {
+            let local = integrate_impact_speed_ratio(stk, re);
+            let averaged = integrate_impact_speed_ratio(drag_correction(re) * stk, 0.0);
+            let gap = local / averaged - 1.0;
+            assert!(gap > 0.002 && gap < 0.007, "Stk {stk}, Re {re}: {gap}");
+        }
     }
 
     #[test]

@@ -9,4 +9,5 @@ pub mod impaction;
 pub mod moist_air;
 pub mod particle;
 pub mod rows;
+pub mod stagnation_line;
 pub mod trajectory;

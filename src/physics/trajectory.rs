@@ -867,12 +867,17 @@ mod tests {
         // Achieved: |ΔV| ≤ 9.1e-5 over Stk 0.5–50 (largest at 50; below 2e-5 up to Stk 10). The
         // difference is the reference's own start at −50 R with the gas velocity (see
         // `start_distance`), not this integration: it grows to 3.8e-4 at Stk 2000.
-        for stk in [0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0] {
-            let impact = integrate_trajectory(stk, 0.0, 0.0, TOL).expect("head-on hit");
-            let reference = integrate_impact_speed_ratio(stk);
+        // With Schiller–Naumann drag (Re_p > 0) both use the same law: the lumped levels' table
+        // reproduces the resolved level's head-on speed.
+        for (stk, re) in [0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0]
+            .into_iter()
+            .flat_map(|stk| [(stk, 0.0), (stk, 3.0), (stk, 30.0), (stk, 300.0)])
+        {
+            let impact = integrate_trajectory(stk, re, 0.0, TOL).expect("head-on hit");
+            let reference = integrate_impact_speed_ratio(stk, re);
             assert!(
                 (impact.normal_speed - reference).abs() <= 1e-4,
-                "Stk {stk}: {} vs {reference}",
+                "Stk {stk}, Re_p {re}: {} vs {reference}",
                 impact.normal_speed
             );
             assert!(impact.position_angle.abs() <= 1e-12);
