@@ -22,17 +22,42 @@ fn main() {
          static STAGNATION_TABLE: [[f64; {Q_POINTS}]; {P_POINTS}] = ["
     )
     .unwrap();
-    for j in 0..P_POINTS {
+    // 13,041 integrations, ≈ 19 s on one core: the rows are spread over the available cores.
+    let row = |j: usize| -> Vec<f64> {
         let reynolds = grid_p(j).exp_m1();
+        (0..Q_POINTS)
+            .map(|i| {
+                impact_speed(
+                    CRITICAL_STOKES + grid_q(i).exp(),
+                    reynolds,
+                    TABLE_RESOLUTION,
+                )
+            })
+            .collect()
+    };
+    let workers = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut rows = vec![Vec::new(); P_POINTS];
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..workers)
+            .map(|w| {
+                scope.spawn(move || {
+                    (w..P_POINTS)
+                        .step_by(workers)
+                        .map(|j| (j, row(j)))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        for handle in handles {
+            for (j, values) in handle.join().unwrap() {
+                rows[j] = values;
+            }
+        }
+    });
+    for values in rows {
         table.push('[');
-        for i in 0..Q_POINTS {
-            let stokes = CRITICAL_STOKES + grid_q(i).exp();
-            write!(
-                table,
-                "{:?},",
-                impact_speed(stokes, reynolds, TABLE_RESOLUTION)
-            )
-            .unwrap();
+        for v in values {
+            write!(table, "{v:?},").unwrap();
         }
         table.push_str("],\n");
     }
