@@ -298,24 +298,26 @@ pub fn pressure_drop(
     geometry.rows as f64 * friction_per_velocity * 0.5 * density * max_velocity.powf(2.0 - 0.316)
 }
 
+/// The default rig's evaporator bank (the variable table's start values), for unit tests.
+#[cfg(test)]
+pub(crate) fn test_bank(fin_type: FinType) -> BankGeometry {
+    BankGeometry {
+        fin_type,
+        tube_diameter: 0.025,
+        fin_side: 0.06,
+        fin_thickness: 0.001,
+        fin_pitch: 0.008,
+        slot_width: 0.008,
+        finned_length: 0.6,
+        tubes_per_row: 8,
+        rows: 4,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
-
-    fn bank(fin_type: FinType) -> BankGeometry {
-        BankGeometry {
-            fin_type,
-            tube_diameter: 0.025,
-            fin_side: 0.06,
-            fin_thickness: 0.001,
-            fin_pitch: 0.008,
-            slot_width: 0.008,
-            finned_length: 0.6,
-            tubes_per_row: 8,
-            rows: 4,
-        }
-    }
 
     #[test]
     fn counterflow_formula_matches_its_unit_capacity_limit() {
@@ -370,17 +372,17 @@ mod tests {
 
     #[test]
     fn geometry_of_the_default_rig() {
-        let g = bank(FinType::Rectangular);
+        let g = test_bank(FinType::Rectangular);
         assert_relative_eq!(g.face_area(), 0.288, max_relative = 1e-12);
         assert_relative_eq!(g.fins_per_pipe(), 75.0, max_relative = 1e-12);
-        assert!(bank(FinType::H).fin_area() < g.fin_area());
+        assert!(test_bank(FinType::H).fin_area() < g.fin_area());
         assert!(g.free_area_ratio(0.0) > g.free_area_ratio(1e-3));
         assert!(g.free_area_ratio(1.0) > 0.0);
     }
 
     #[test]
     fn pressure_drop_is_finite_down_to_subnormal_velocities() {
-        let g = bank(FinType::Rectangular);
+        let g = test_bank(FinType::Rectangular);
         let k = BankConstants::of(&g).friction_pitch_factor;
         for v in [5e-324, 1e-300, 1e-6, 3.0] {
             let dp = pressure_drop(&g, k, v, 1.0, 2e-5);
@@ -399,7 +401,7 @@ mod tests {
 
     #[test]
     fn fin_efficiency_limits() {
-        let g = bank(FinType::Rectangular);
+        let g = test_bank(FinType::Rectangular);
         let k = BankConstants::of(&g).schmidt_length;
         assert_eq!(fin_efficiency(k, g.fin_thickness, 0.0, 45.0), 1.0);
         let eta = fin_efficiency(k, g.fin_thickness, 50.0, 45.0);

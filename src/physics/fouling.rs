@@ -1236,17 +1236,7 @@ mod tests {
 
     #[test]
     fn density_tabulations_are_checked_for_shape() {
-        let geo = BankGeometry {
-            fin_type: FinType::H,
-            tube_diameter: 0.025,
-            fin_side: 0.06,
-            fin_thickness: 0.001,
-            fin_pitch: 0.008,
-            slot_width: 0.008,
-            finned_length: 0.6,
-            tubes_per_row: 8,
-            rows: 4,
-        };
+        let geo = crate::physics::exchanger::test_bank(FinType::H);
         let particle = Particle {
             size: 150e-6,
             aspect_ratio: 2.0,
