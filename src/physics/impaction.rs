@@ -270,13 +270,14 @@ mod tests {
     #[test]
     fn the_local_drag_law_sits_above_the_averaged_correction() {
         // The stagnation-line speed with Schiller–Naumann drag on the local slip against linear
-        // drag at Stk_eff = c_Re Stk (MODEL.md §5's averaged correction) at the paper's
-        // conditions (Stk 20–60, Re_p 25–45): the averaged correction decelerates 0.3–0.6 % more.
-        for (stk, re) in [(20.7, 25.8), (36.7, 34.4), (57.4, 43.0)] {
+        // drag at Stk_eff = c_Re Stk (MODEL.md §5's averaged correction) for the default fibers at
+        // 3 m/s, 80 °C (95, 147.5 and 200 µm: Stk 6.0–26.6, Re_p 19.7–41.4): the averaged
+        // correction decelerates 0.5–1.2 % more (measured 1.18, 0.67, 0.46 %).
+        for (stk, re) in [(6.0, 19.7), (14.45, 30.6), (26.57, 41.4)] {
             let local = integrate_impact_speed_ratio(stk, re);
             let averaged = integrate_impact_speed_ratio(drag_correction(re) * stk, 0.0);
             let gap = local / averaged - 1.0;
-            assert!(gap > 0.002 && gap < 0.007, "Stk {stk}, Re {re}: {gap}");
+            assert!(gap > 0.004 && gap < 0.013, "Stk {stk}, Re {re}: {gap}");
         }
     }
 

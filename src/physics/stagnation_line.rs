@@ -3,7 +3,8 @@
 //! drag on its local slip, f = 1 + 0.15 (Re_p |u − v|/U)^0.687 — the drag law of the resolved level
 //! (`trajectory.rs`), so that the lumped and zonal levels see the head-on impact speed the
 //! trajectories see. (The averaged correction Stk_eff = c_Re Stk with linear drag gave speeds
-//! 0.3–0.7 % lower, which the sticking tail turns into some 50 % more deposit.)
+//! 0.5–1.2 % lower for the default fibers, which the sticking tail turned into 8 % more level-1
+//! deposit.)
 //!
 //! Self-contained (no crate imports): `build.rs` includes this file to tabulate the speed at build
 //! time over the grid below, and the crate uses the same function as the reference the table is
