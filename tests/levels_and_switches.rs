@@ -376,3 +376,23 @@ fn resolved_maps_follow_the_exhaust_temperature() {
         max_relative = 1e-6
     );
 }
+
+/// With the trajectories' head-on speed and near-axis angle in their ballistic map, level 1
+/// reproduces level 2's deposition rate at the paper's conditions for both fins (measured 0.4 %
+/// rectangular, 0.9 % H fin at the default resolutions; ~40 % high with MODEL.md's θ = φ).
+#[test]
+fn zonal_deposition_agrees_with_the_resolved_level() {
+    for fin_type in [1, 2] {
+        let rate = |fidelity: i32| {
+            model_with(|m| {
+                m.params.fin_type = fin_type;
+                m.params.fidelity = fidelity;
+            })
+            .outputs
+            .deposition_rate
+        };
+        let (zonal, resolved) = (rate(1), rate(2));
+        assert!(resolved > 0.0);
+        assert_relative_eq!(zonal, resolved, max_relative = 0.02);
+    }
+}

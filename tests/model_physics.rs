@@ -269,9 +269,10 @@ fn the_level_0_sticking_rule_agrees_with_a_fine_quadrature() {
             for efficiency in [0.01, 0.05, 0.3, 0.9] {
                 for mean in [0.5, 1.5, 2.7, 6.0] {
                     for spread in [0.05, 0.45, 1.0] {
-                        let coarse = ballistic_sticking(efficiency, &criteria, mean, spread, None);
+                        let coarse =
+                            ballistic_sticking(efficiency, &criteria, mean, spread, None, 1.0);
                         let fine =
-                            ballistic_sticking(efficiency, &criteria, mean, spread, Some(64));
+                            ballistic_sticking(efficiency, &criteria, mean, spread, Some(64), 1.0);
                         // Paper's θ_cri: ≤ 5.4e-6 here (a few 1e-10 at the default spread);
                         // a window three times as wide: ≤ 6.4e-4.
                         let tolerance = if critical_angle < 0.06 { 1e-5 } else { 1e-3 };
@@ -287,4 +288,27 @@ fn the_level_0_sticking_rule_agrees_with_a_fine_quadrature() {
         }
     }
     assert!(checked > 50, "most cases stick a measurable fraction");
+}
+
+/// The trajectories' near-axis angle θ = k φ narrows the ballistic sticking window to
+/// sin(θ_cri/k): for the narrow window the sticking fraction falls almost as 1/k.
+#[test]
+fn a_steeper_impact_angle_narrows_the_sticking_window() {
+    use fouling_heat_exchanger::physics::contact::Criteria;
+    use fouling_heat_exchanger::physics::fouling::ballistic_sticking;
+    let criteria = Criteria {
+        critical_velocity: 1.567,
+        critical_angle: 3.29f64.to_radians(),
+    };
+    for bands in [None, Some(4)] {
+        // Spread, or none with every fiber in the window slow enough to stay.
+        for (mean, spread) in [(2.7, 0.45), (1.0, 0.15), (1.0, 0.0)] {
+            let ballistic = ballistic_sticking(0.86, &criteria, mean, spread, bands, 1.0);
+            assert!(ballistic > 0.0);
+            for k in [1.14, 1.24, 1.54] {
+                let turned = ballistic_sticking(0.86, &criteria, mean, spread, bands, k);
+                assert_relative_eq!(turned * k, ballistic, max_relative = 2e-3);
+            }
+        }
+    }
 }

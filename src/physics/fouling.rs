@@ -34,8 +34,8 @@ use super::exchanger::{
 };
 use super::gas::{GasProperties, AIR_GAS_CONSTANT};
 use super::impaction::{
-    collision_efficiency, drag_correction, impact_speed_ratio, normal_cdf, particle_reynolds,
-    schiller_naumann, settling_velocity, stokes_number,
+    collision_efficiency, drag_correction, impact_angle_factor, impact_speed_ratio, normal_cdf,
+    particle_reynolds, schiller_naumann, settling_velocity, stokes_number,
 };
 use super::moist_air::{
     humid_heat_capacity, moist_air_enthalpy, saturation_humidity_ratio, vapour_partial_pressure,
@@ -941,12 +941,23 @@ impl ImpactModel {
                 self.particle_reynolds,
             );
         let criteria = self.criteria(ex, class, impact_speed);
+        let map_stokes = self.stokes_per_length / deceleration_diameter;
+        let angle_factor = impact_angle_factor(map_stokes, self.particle_reynolds);
+        // The impact map is that of the decelerating collector (the slot of an H fin): its
+        // sticking window is a fraction of its own hitting band, as at level 2, and that fraction
+        // applies to what the capture collector catches.
+        let map_efficiency = if deceleration_diameter == capture_diameter {
+            efficiency
+        } else {
+            collision_efficiency(self.stokes_length / deceleration_diameter)
+        };
         let sticking = ballistic_sticking(
-            efficiency,
+            map_efficiency,
             &criteria,
             impact_speed,
             self.spread,
             ex.resolution.angular_zones,
+            angle_factor,
         );
         Impact {
             efficiency,
@@ -1168,28 +1179,39 @@ const GAUSS2: [(f64, f64); 2] = [
     (0.788_675_134_594_812_9, 0.5),
 ];
 
-/// Sticking fraction of one class on one collector under the ballistic map (MODEL.md §5).
+/// Sticking fraction of one class on one collector under the ballistic map (MODEL.md §5), with the
+/// trajectories' near-axis impact angle.
 ///
-/// A particle released at offset s = y/R ∈ [0, η] hits at φ = arcsin s with impact angle θ = φ and
-/// normal speed V cos φ; it stays when θ < θ_cri and V cos φ < V_cri (paper §2.3). Turbulence spreads
+/// A particle released at offset s = y/R ∈ [0, η] hits at φ = arcsin s. MODEL.md's ballistic map
+/// takes the impact angle θ = φ; the gas turns an off-axis fiber towards the side of the tube, so
+/// the trajectories hit at θ = k φ with `angle_factor` k ≥ 1 (1.14–1.54 for the default fibers;
+/// [`crate::physics::impaction::impact_angle_factor`]), and k = 1 is MODEL.md's map. Normal speed
+/// V cos θ; the particle stays when θ < θ_cri and V cos θ < V_cri (paper §2.3). Turbulence spreads
 /// V ~ N(`mean_impact_speed`, `speed_spread`) (m/s), so the sticking probability is
-/// P(0 ≤ V cos φ < V_cri) and S = (1/η) ∫₀^{min(η, sin θ_cri)} P ds. The window is integrated with a
-/// 2-point Gauss rule in s (`bands` = None, level 0) or split into `bands` equal angular bands with a
-/// 2-point rule each (level ≥ 1). With `speed_spread` = 0 it is the step of MODEL.md §5. (The window
-/// is narrow, sin θ_cri ≈ 0.057, and P depends on s only through 1/cos φ ≈ 1 + s²/2, so 2 points,
-/// exact for cubics, agree with a fine quadrature to ≤ 1e-5 relative at the paper's θ_cri and to
-/// ≤ 1e-3 for a window three times as wide; a test pins both.)
+/// P(0 ≤ V cos θ < V_cri) and S = (1/η) ∫₀^{min(η, sin(θ_cri/k))} P ds. The window is integrated
+/// with a 2-point Gauss rule in s (`bands` = None, level 0) or split into `bands` equal angular
+/// bands with a 2-point rule each (level ≥ 1). With `speed_spread` = 0 it is the step of MODEL.md
+/// §5. (The window is narrow, θ < θ_cri ≈ 3.3°, and P depends on s only through 1/cos θ, so 2
+/// points, exact for cubics, agree with a fine quadrature to ≤ 1e-5 relative at the paper's θ_cri
+/// and to ≤ 1e-3 for a window three times as wide; a test pins both.)
 pub fn ballistic_sticking(
     efficiency: f64,
     criteria: &Criteria,
     mean_impact_speed: f64,
     speed_spread: f64,
     bands: Option<usize>,
+    angle_factor: f64,
 ) -> f64 {
     if efficiency <= 0.0 {
         return 0.0;
     }
-    let s_max = efficiency.min(criteria.critical_angle.sin());
+    let k = if angle_factor.is_finite() {
+        angle_factor.max(1e-6)
+    } else {
+        1.0
+    };
+    let position_limit = |theta: f64| (theta / k).min(std::f64::consts::FRAC_PI_2).sin();
+    let s_max = efficiency.min(position_limit(criteria.critical_angle));
     let v_cri = criteria.critical_velocity;
     if speed_spread <= 0.0 {
         let ratio = if mean_impact_speed > 0.0 {
@@ -1197,11 +1219,16 @@ pub fn ballistic_sticking(
         } else {
             1.0
         };
-        return ((s_max - (1.0 - ratio * ratio).sqrt()).max(0.0) / efficiency).clamp(0.0, 1.0);
+        // V cos θ < V_cri beyond θ = acos(V_cri/V), i.e. s > sin(acos(ratio)/k).
+        return ((s_max - position_limit(ratio.acos())).max(0.0) / efficiency).clamp(0.0, 1.0);
     }
     let probability = |s: f64| {
-        let cos_phi = (1.0 - s * s).sqrt();
-        reaching_below(v_cri / cos_phi, mean_impact_speed, speed_spread)
+        let cos_theta = if k == 1.0 {
+            (1.0 - s * s).sqrt()
+        } else {
+            (k * s.asin()).cos()
+        };
+        reaching_below(v_cri / cos_theta, mean_impact_speed, speed_spread)
     };
     let integral = match bands {
         None => {

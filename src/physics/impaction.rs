@@ -2,6 +2,8 @@
 //! stagnation-line impact speed and the turbulence-smoothed sticking fraction (MODEL.md §5).
 
 use super::stagnation_line::{self, P_MAX, P_POINTS, Q_MAX, Q_MIN, Q_POINTS};
+#[cfg(doc)]
+use super::trajectory;
 
 pub use super::stagnation_line::CRITICAL_STOKES;
 
@@ -67,26 +69,53 @@ pub fn integrate_impact_speed_ratio(stokes: f64, particle_reynolds: f64) -> f64 
     stagnation_line::impact_speed(stokes, particle_reynolds, stagnation_line::TABLE_RESOLUTION)
 }
 
-// The table, written by build.rs from the same integrator: `STAGNATION_TABLE[j][i]` at
-// p = ln(1 + Re_p) of row j and q = ln(Stk − 1/8) of column i (`stagnation_line::grid_p/grid_q`).
+// The tables, written by build.rs from the same integrators: `TABLE[j][i]` at p = ln(1 + Re_p) of
+// row j and q = ln(Stk − 1/8) of column i (`stagnation_line::grid_p/grid_q`).
 include!(concat!(env!("OUT_DIR"), "/stagnation_table.rs"));
 
-/// V_imp/U along one table row at q = ln(Stk − 1/8) = ln `excess`: linear in q inside the grid,
-/// ∝ excess below it (the speed vanishes linearly at the critical Stokes number) and
-/// 1 − deficit/excess above it (the heavy-particle limit).
-fn along_row(row: &[f64; Q_POINTS], excess: f64) -> f64 {
+/// A tabulated quantity along one table row at q = ln(Stk − 1/8) = ln `excess`: linear in q inside
+/// the grid; below it ∝ excess when `vanishes_at_critical` (the impact speed) or held at the first
+/// point (the angle factor); above it approaching its heavy-particle limit `limit` as 1/excess.
+fn along_row(row: &[f64; Q_POINTS], excess: f64, vanishes_at_critical: bool, limit: f64) -> f64 {
     let q = excess.ln();
     if q <= Q_MIN {
-        return row[0] * excess / Q_MIN.exp();
+        return if vanishes_at_critical {
+            row[0] * excess / Q_MIN.exp()
+        } else {
+            row[0]
+        };
     }
     if q >= Q_MAX {
-        let deficit = 1.0 - row[Q_POINTS - 1];
-        return 1.0 - deficit * Q_MAX.exp() / excess;
+        return limit + (row[Q_POINTS - 1] - limit) * Q_MAX.exp() / excess;
     }
     let position = (q - Q_MIN) / (Q_MAX - Q_MIN) * (Q_POINTS - 1) as f64;
     let i = (position as usize).min(Q_POINTS - 2);
     let t = position - i as f64;
     row[i] + t * (row[i + 1] - row[i])
+}
+
+/// `table` at (`excess` = Stk − 1/8 > 0, `particle_reynolds`): [`along_row`] on the two rows
+/// around ln(1 + Re_p), linear between them (Re_p above 1e4 taken as 1e4, NaN or negative as 0).
+fn bilinear(
+    table: &[[f64; Q_POINTS]; P_POINTS],
+    excess: f64,
+    particle_reynolds: f64,
+    vanishes_at_critical: bool,
+    limit: f64,
+) -> f64 {
+    let p = if particle_reynolds > 0.0 {
+        particle_reynolds.ln_1p().min(P_MAX)
+    } else {
+        0.0
+    };
+    let position = p / P_MAX * (P_POINTS - 1) as f64;
+    let j = (position as usize).min(P_POINTS - 2);
+    let t = position - j as f64;
+    let lower = along_row(&table[j], excess, vanishes_at_critical, limit);
+    if t == 0.0 {
+        return lower;
+    }
+    lower + t * (along_row(&table[j + 1], excess, vanishes_at_critical, limit) - lower)
 }
 
 /// V_imp/U on the stagnation line (MODEL.md §5) at the Stokes number `stokes` and free-stream
@@ -98,19 +127,21 @@ pub fn impact_speed_ratio(stokes: f64, particle_reynolds: f64) -> f64 {
     if excess <= 0.0 || excess.is_nan() {
         return 0.0;
     }
-    let p = if particle_reynolds > 0.0 {
-        particle_reynolds.ln_1p().min(P_MAX)
-    } else {
-        0.0
-    };
-    let position = p / P_MAX * (P_POINTS - 1) as f64;
-    let j = (position as usize).min(P_POINTS - 2);
-    let t = position - j as f64;
-    let lower = along_row(&STAGNATION_TABLE[j], excess);
-    if t == 0.0 {
-        return lower;
+    bilinear(&STAGNATION_TABLE, excess, particle_reynolds, true, 1.0)
+}
+
+/// Near-axis impact-angle factor k = θ/arcsin s (dimensionless) at the Stokes number `stokes` on
+/// the collector and free-stream particle Reynolds number `particle_reynolds`: the trajectories'
+/// [`trajectory::impact_angle_factor`] tabulated at build time like [`impact_speed_ratio`] and
+/// interpolated bilinearly; → 1 as Stk → ∞ (a heavy fiber flies straight), 1 at or below the
+/// critical Stokes number. The lumped and zonal levels' ballistic map uses θ = k φ (MODEL.md §5
+/// has k = 1; see `ballistic_sticking`).
+pub fn impact_angle_factor(stokes: f64, particle_reynolds: f64) -> f64 {
+    let excess = stokes - CRITICAL_STOKES;
+    if excess <= 0.0 || excess.is_nan() {
+        return 1.0;
     }
-    lower + t * (along_row(&STAGNATION_TABLE[j + 1], excess) - lower)
+    bilinear(&ANGLE_FACTOR_TABLE, excess, particle_reynolds, false, 1.0)
 }
 
 /// Schiller–Naumann drag factor f = 1 + 0.15 Re^0.687 relative to Stokes drag (MODEL.md §5
@@ -265,6 +296,39 @@ mod tests {
             impact_speed_ratio(3.0, f64::NAN),
             impact_speed_ratio(3.0, 0.0)
         );
+    }
+
+    #[test]
+    fn angle_factor_table_agrees_with_the_trajectories() {
+        use crate::physics::trajectory;
+        // Off-grid points over the range the fibers see. Measured worst relative error over Re_p:
+        // 1.0e-2 at Stk 0.37 (k 28–110 rises steeply towards the critical Stokes number), 2.6e-3
+        // at 1.7, 2.2e-3 at 6, 6e-4 at 14.5 and 26.6, 3e-5 at 250.
+        for re in [0.0, 3.3, 19.7, 30.6, 41.4, 260.0] {
+            for stk in [0.37, 1.7, 6.0, 14.45, 26.57, 250.0] {
+                let table = impact_angle_factor(stk, re);
+                let direct = trajectory::impact_angle_factor(stk, re, 1e-9);
+                let tolerance = match stk {
+                    s if s < 1.0 => 1.5e-2,
+                    s if s < 10.0 => 4e-3,
+                    _ => 1e-3,
+                };
+                assert_relative_eq!(table, direct, max_relative = tolerance);
+                assert!(table >= 1.0, "Stk {stk}, Re {re}: k = {table}");
+            }
+        }
+        // The default fibers at 3 m/s, 80 °C (200, 147.5, 95 µm): k = 1.14, 1.24, 1.54.
+        for (stk, re, k) in [
+            (26.57, 41.4, 1.139),
+            (14.45, 30.6, 1.237),
+            (6.0, 19.7, 1.536),
+        ] {
+            assert_relative_eq!(impact_angle_factor(stk, re), k, max_relative = 2e-3);
+        }
+        // A heavy fiber flies straight; at or below the critical Stokes number nothing hits.
+        assert_relative_eq!(impact_angle_factor(1e8, 10.0), 1.0, max_relative = 1e-6);
+        assert_eq!(impact_angle_factor(0.1, 10.0), 1.0);
+        assert_eq!(impact_angle_factor(f64::NAN, 10.0), 1.0);
     }
 
     #[test]

@@ -35,7 +35,7 @@ use serde::{Deserialize, Serialize};
 
 /// Critical Stokes number of potential flow onto a cylinder (MODEL.md §5): the linearized motion at
 /// the front stagnation point, Stk ξ'' + ξ' + 2ξ = 0, is overdamped (no contact) for Stk ≤ 1/8.
-const CRITICAL_STOKES: f64 = super::impaction::CRITICAL_STOKES;
+const CRITICAL_STOKES: f64 = super::stagnation_line::CRITICAL_STOKES;
 
 /// Settings of the resolved level (MODEL.md §9, level 2).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -466,6 +466,26 @@ pub fn integrate_trajectory(
         start_distance(stokes),
     )
     .0
+}
+
+/// Offsets at which [`impact_angle_factor`] probes the near-axis impact angle (far-upstream, in
+/// tube radii), the second where the first misses.
+const ANGLE_PROBE_OFFSETS: [f64; 2] = [1e-3, 1e-5];
+
+/// Near-axis impact-angle factor k = θ/arcsin s (dimensionless) of the trajectories at `stokes`
+/// and `particle_reynolds`, with integrator `tolerance`: θ of a fiber released at a small offset s
+/// over the ballistic map's θ = arcsin s (MODEL.md §5). θ grows linearly with s near the axis, so k
+/// holds across the narrow sticking window θ < θ_cri ≈ 3°; the gas, turning the fiber towards the
+/// side of the tube, makes k > 1. 1 where even the smallest probe misses (Stk at the critical value,
+/// where nothing hits).
+pub fn impact_angle_factor(stokes: f64, particle_reynolds: f64, tolerance: f64) -> f64 {
+    ANGLE_PROBE_OFFSETS
+        .iter()
+        .find_map(|&offset| {
+            integrate_trajectory(stokes, particle_reynolds, offset, tolerance)
+                .map(|impact| impact.impact_angle() / offset.asin())
+        })
+        .unwrap_or(1.0)
 }
 
 /// Resolved collision efficiency η (MODEL.md §5, dimensionless: the fraction of the particles in
