@@ -192,7 +192,8 @@ pub const SOURCES: &[(&str, &str, &str)] = &[
     (
         "Impact speed and sticking",
         "stagnation-line deceleration V<sub>imp</sub>/U(Stk, Re<sub>p</sub>) with Schiller–Naumann drag \
-         on the local slip (tabulated at build time), ballistic impact map, turbulent \
+         on the local slip and ballistic impact map with the trajectories' near-axis angle θ = kφ \
+         (both tabulated at build time), turbulent \
          spread σ = Ti·U, sticking probability P(V<sub>n</sub> &lt; V<sub>cri</sub>) inside θ &lt; θ<sub>cri</sub>",
         "Pan et al. §2.3 (deposition rule); MODEL.md §5",
     ),

@@ -34,7 +34,7 @@ use super::exchanger::{
 };
 use super::gas::{GasProperties, AIR_GAS_CONSTANT};
 use super::impaction::{
-    collision_efficiency, drag_correction, impact_angle_factor, impact_speed_ratio, normal_cdf,
+    collision_efficiency, drag_correction, impact_speed_and_angle_factor, normal_cdf,
     particle_reynolds, schiller_naumann, settling_velocity, stokes_number,
 };
 use super::moist_air::{
@@ -935,14 +935,12 @@ impl ImpactModel {
         deceleration_diameter: f64,
     ) -> Impact {
         let efficiency = collision_efficiency(self.stokes_length / capture_diameter);
-        let impact_speed = self.velocity
-            * impact_speed_ratio(
-                self.stokes_per_length / deceleration_diameter,
-                self.particle_reynolds,
-            );
+        let (speed_ratio, angle_factor) = impact_speed_and_angle_factor(
+            self.stokes_per_length / deceleration_diameter,
+            self.particle_reynolds,
+        );
+        let impact_speed = self.velocity * speed_ratio;
         let criteria = self.criteria(ex, class, impact_speed);
-        let map_stokes = self.stokes_per_length / deceleration_diameter;
-        let angle_factor = impact_angle_factor(map_stokes, self.particle_reynolds);
         // The impact map is that of the decelerating collector (the slot of an H fin): its
         // sticking window is a fraction of its own hitting band, as at level 2, and that fraction
         // applies to what the capture collector catches.

@@ -73,49 +73,92 @@ pub fn integrate_impact_speed_ratio(stokes: f64, particle_reynolds: f64) -> f64 
 // row j and q = ln(Stk − 1/8) of column i (`stagnation_line::grid_p/grid_q`).
 include!(concat!(env!("OUT_DIR"), "/stagnation_table.rs"));
 
-/// A tabulated quantity along one table row at q = ln(Stk − 1/8) = ln `excess`: linear in q inside
-/// the grid; below it ∝ excess when `vanishes_at_critical` (the impact speed) or held at the first
-/// point (the angle factor); above it approaching its heavy-particle limit `limit` as 1/excess.
-fn along_row(row: &[f64; Q_POINTS], excess: f64, vanishes_at_critical: bool, limit: f64) -> f64 {
-    let q = excess.ln();
-    if q <= Q_MIN {
-        return if vanishes_at_critical {
-            row[0] * excess / Q_MIN.exp()
-        } else {
-            row[0]
-        };
-    }
-    if q >= Q_MAX {
-        return limit + (row[Q_POINTS - 1] - limit) * Q_MAX.exp() / excess;
-    }
-    let position = (q - Q_MIN) / (Q_MAX - Q_MIN) * (Q_POINTS - 1) as f64;
-    let i = (position as usize).min(Q_POINTS - 2);
-    let t = position - i as f64;
-    row[i] + t * (row[i + 1] - row[i])
+/// Where q = ln(Stk − 1/8) falls on the table's columns.
+#[derive(Clone, Copy)]
+enum Column {
+    /// Below the grid (Stk just above critical).
+    Below,
+    /// Between column `i` and `i + 1`, fraction `t` of the way.
+    Inside { i: usize, t: f64 },
+    /// Above the grid (heavy fibers).
+    Above,
 }
 
-/// `table` at (`excess` = Stk − 1/8 > 0, `particle_reynolds`): [`along_row`] on the two rows
-/// around ln(1 + Re_p), linear between them (Re_p above 1e4 taken as 1e4, NaN or negative as 0).
-fn bilinear(
-    table: &[[f64; Q_POINTS]; P_POINTS],
+/// Where (Stk − 1/8 = `excess` > 0, `particle_reynolds`) falls in the tables, found once for
+/// both: the column position in q = ln(Stk − 1/8), the row j below p = ln(1 + Re_p) and the
+/// fraction towards row j + 1 (Re_p above 1e4 taken as 1e4, NaN or negative as 0).
+struct GridPoint {
     excess: f64,
-    particle_reynolds: f64,
-    vanishes_at_critical: bool,
-    limit: f64,
-) -> f64 {
-    let p = if particle_reynolds > 0.0 {
-        particle_reynolds.ln_1p().min(P_MAX)
-    } else {
-        0.0
-    };
-    let position = p / P_MAX * (P_POINTS - 1) as f64;
-    let j = (position as usize).min(P_POINTS - 2);
-    let t = position - j as f64;
-    let lower = along_row(&table[j], excess, vanishes_at_critical, limit);
-    if t == 0.0 {
-        return lower;
+    column: Column,
+    row: usize,
+    t: f64,
+}
+
+impl GridPoint {
+    fn new(excess: f64, particle_reynolds: f64) -> Self {
+        let q = excess.ln();
+        let column = if q <= Q_MIN {
+            Column::Below
+        } else if q >= Q_MAX {
+            Column::Above
+        } else {
+            let position = (q - Q_MIN) / (Q_MAX - Q_MIN) * (Q_POINTS - 1) as f64;
+            let i = (position as usize).min(Q_POINTS - 2);
+            Column::Inside {
+                i,
+                t: position - i as f64,
+            }
+        };
+        let p = if particle_reynolds > 0.0 {
+            particle_reynolds.ln_1p().min(P_MAX)
+        } else {
+            0.0
+        };
+        let position = p / P_MAX * (P_POINTS - 1) as f64;
+        let row = (position as usize).min(P_POINTS - 2);
+        GridPoint {
+            excess,
+            column,
+            row,
+            t: position - row as f64,
+        }
     }
-    lower + t * (along_row(&table[j + 1], excess, vanishes_at_critical, limit) - lower)
+
+    /// One table row at this q: linear in q inside the grid; below it ∝ excess when
+    /// `vanishes_at_critical` (the impact speed) or held at the first point (the angle factor);
+    /// above it approaching the heavy-fiber limit 1 as 1/excess.
+    fn along(&self, row: &[f64; Q_POINTS], vanishes_at_critical: bool) -> f64 {
+        match self.column {
+            Column::Below if vanishes_at_critical => row[0] * self.excess / Q_MIN.exp(),
+            Column::Below => row[0],
+            Column::Above => 1.0 + (row[Q_POINTS - 1] - 1.0) * Q_MAX.exp() / self.excess,
+            Column::Inside { i, t } => row[i] + t * (row[i + 1] - row[i]),
+        }
+    }
+
+    /// `table` here: [`GridPoint::along`] on the two rows, linear between them.
+    fn read(&self, table: &[[f64; Q_POINTS]; P_POINTS], vanishes_at_critical: bool) -> f64 {
+        let lower = self.along(&table[self.row], vanishes_at_critical);
+        if self.t == 0.0 {
+            return lower;
+        }
+        let upper = self.along(&table[self.row + 1], vanishes_at_critical);
+        lower + self.t * (upper - lower)
+    }
+}
+
+/// The stagnation-line speed ratio V_imp/U and the near-axis angle factor k at (`stokes`,
+/// `particle_reynolds`): [`impact_speed_ratio`] and [`impact_angle_factor`] in one grid lookup.
+pub fn impact_speed_and_angle_factor(stokes: f64, particle_reynolds: f64) -> (f64, f64) {
+    let excess = stokes - CRITICAL_STOKES;
+    if excess <= 0.0 || excess.is_nan() {
+        return (0.0, 1.0);
+    }
+    let at = GridPoint::new(excess, particle_reynolds);
+    (
+        at.read(&STAGNATION_TABLE, true),
+        at.read(&ANGLE_FACTOR_TABLE, false),
+    )
 }
 
 /// V_imp/U on the stagnation line (MODEL.md §5) at the Stokes number `stokes` and free-stream
@@ -123,11 +166,7 @@ fn bilinear(
 /// build time over ln(Stk − 1/8) and ln(1 + Re_p) and interpolated bilinearly (Re_p above 1e4
 /// is taken as 1e4); → 0 as Stk → 1/8, → 1 as Stk → ∞.
 pub fn impact_speed_ratio(stokes: f64, particle_reynolds: f64) -> f64 {
-    let excess = stokes - CRITICAL_STOKES;
-    if excess <= 0.0 || excess.is_nan() {
-        return 0.0;
-    }
-    bilinear(&STAGNATION_TABLE, excess, particle_reynolds, true, 1.0)
+    impact_speed_and_angle_factor(stokes, particle_reynolds).0
 }
 
 /// Near-axis impact-angle factor k = θ/arcsin s (dimensionless) at the Stokes number `stokes` on
@@ -137,11 +176,7 @@ pub fn impact_speed_ratio(stokes: f64, particle_reynolds: f64) -> f64 {
 /// critical Stokes number. The lumped and zonal levels' ballistic map uses θ = k φ (MODEL.md §5
 /// has k = 1; see `ballistic_sticking`).
 pub fn impact_angle_factor(stokes: f64, particle_reynolds: f64) -> f64 {
-    let excess = stokes - CRITICAL_STOKES;
-    if excess <= 0.0 || excess.is_nan() {
-        return 1.0;
-    }
-    bilinear(&ANGLE_FACTOR_TABLE, excess, particle_reynolds, false, 1.0)
+    impact_speed_and_angle_factor(stokes, particle_reynolds).1
 }
 
 /// Schiller–Naumann drag factor f = 1 + 0.15 Re^0.687 relative to Stokes drag (MODEL.md §5
