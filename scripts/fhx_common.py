@@ -1,12 +1,22 @@
-"""What the scripts share: the repository root, the FMU fmu_build writes and the check that it
-exists, and the constant-input signal fmpy is driven with (paper_experiment, paper_figures,
-plant_day, sweep)."""
+"""What the scripts and the Python tests share: the repository root, the FMU fmu_build writes and
+the check that it exists, the paper's experiment, and the constant-input signal fmpy is driven
+with (paper_experiment, paper_figures, plant_day, sweep, tests/python/conftest.py)."""
 
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_FMU = ROOT / "target" / "fmu" / "FoulingHeatExchanger.fmu"
+
+# The paper's experiment (Pan et al. §4.2, MODEL.md §6): the inputs held for 5 h.
+PAPER_INPUTS = {
+    "gas_velocity": 3.0,  # m/s
+    "gas_temperature": 353.15,  # K, 80 degC
+    "cold_air_temperature": 293.15,  # K, 20 degC
+    "cold_air_velocity": 3.0,  # m/s
+    "dust_concentration": 150e-6,  # kg/m3, 150 mg/m3
+}
+PAPER_HOURS = 5.0
 
 
 def fmu_is_built(fmu: Path) -> bool:

@@ -20,15 +20,16 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from fmpy import read_model_description, simulate_fmu  # noqa: E402
 
-from fhx_common import DEFAULT_FMU, ROOT, constant_signal, fmu_is_built  # noqa: E402
-INPUTS = {
-    "gas_velocity": 3.0,  # m/s
-    "gas_temperature": 353.15,  # K, 80 degC
-    "cold_air_temperature": 293.15,  # K, 20 degC
-    "cold_air_velocity": 3.0,  # m/s
-    "dust_concentration": 150e-6,  # kg/m3, 150 mg/m3
-}
-STOP_TIME = 5 * 3600.0  # s
+from fhx_common import (  # noqa: E402
+    DEFAULT_FMU,
+    PAPER_HOURS,
+    PAPER_INPUTS as INPUTS,
+    ROOT,
+    constant_signal,
+    fmu_is_built,
+)
+
+STOP_TIME = PAPER_HOURS * 3600.0  # s
 STEP = 60.0  # s
 FINS = {1: "rectangular fin", 2: "H fin"}
 RECORDED = [

@@ -45,7 +45,14 @@ import numpy as np  # noqa: E402
 from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
 from fmpy.fmi2 import FMU2Slave  # noqa: E402
 
-from fhx_common import DEFAULT_FMU, ROOT, constant_signal, fmu_is_built  # noqa: E402
+from fhx_common import (  # noqa: E402
+    DEFAULT_FMU,
+    PAPER_HOURS,
+    PAPER_INPUTS,
+    ROOT,
+    constant_signal,
+    fmu_is_built,
+)
 
 SIZES_UM = (100, 150, 200)
 ASPECT_RATIOS = tuple(np.round(np.linspace(1.0, 4.0, 31), 6))  # Fig. 2 abscissa
@@ -53,14 +60,6 @@ DAMPING_FACTORS = tuple(np.round(np.linspace(0.0, 1.0, 21), 6))  # Fig. 3 abscis
 FIG2_DAMPING = 0.1
 FIG3_ASPECT_RATIO = 2.0
 
-EXPERIMENT_INPUTS = {
-    "gas_velocity": 3.0,  # m/s
-    "gas_temperature": 353.15,  # K, 80 degC
-    "cold_air_temperature": 293.15,  # K, 20 degC
-    "cold_air_velocity": 3.0,  # m/s
-    "dust_concentration": 150e-6,  # kg/m3
-}
-EXPERIMENT_HOURS = 5.0
 EXPERIMENT_FIDELITY = 1
 FINS = {1: "rectangular fin", 2: "H fin"}
 
@@ -149,8 +148,8 @@ def exponents(probe: CriterionProbe) -> list:
 
 
 def experiment(fmu_dir: str, md, fin_type: int, tube_rows=None) -> np.ndarray:
-    stop = EXPERIMENT_HOURS * 3600.0
-    signal = constant_signal(md, EXPERIMENT_INPUTS, stop)
+    stop = PAPER_HOURS * 3600.0
+    signal = constant_signal(md, PAPER_INPUTS, stop)
     start = {"fin_type": fin_type, "fidelity": EXPERIMENT_FIDELITY}
     if tube_rows is not None:
         start["tube_rows"] = tube_rows
@@ -180,7 +179,7 @@ def zones(fmu: Path) -> list:
             center = whole["deposited_mass_center"][-1]
             front_center = front["deposited_mass_center"][-1]
             rows.append([
-                fin, name, EXPERIMENT_FIDELITY, EXPERIMENT_HOURS,
+                fin, name, EXPERIMENT_FIDELITY, PAPER_HOURS,
                 1e3 * center, 1e3 * whole["deposited_mass_edge"][-1], 1e3 * total,
                 1e3 * front_center, 1e3 * front["deposited_mass_edge"][-1], 1e3 * front_total,
                 center / total, front_total / total,
@@ -253,7 +252,7 @@ def print_summary(fig2, fig3, expo, zone_rows) -> None:
     print("size exponent d ln V_cri / d ln d (100-200 um, chi 0.1): AR, default omega1, omega1 = 0")
     for ar, e_def, e_zero in expo:
         print(f"  {ar:<4g}  {e_def:+.6f}  {e_zero:+.6f}   (-5/6 = {-5 / 6:+.6f})")
-    print(f"Fig. 5/7, deposit after {EXPERIMENT_HOURS:g} h at fidelity {EXPERIMENT_FIDELITY} (g):")
+    print(f"Fig. 5/7, deposit after {PAPER_HOURS:g} h at fidelity {EXPERIMENT_FIDELITY} (g):")
     print("  fin              center    rest   total | front row: center   rest  total")
     for r in zone_rows:
         print(f"  {r[1]:<15} {r[4]:7.3f} {r[5]:7.3f} {r[6]:7.3f} |          {r[7]:7.3f} {r[8]:6.3f} {r[9]:6.3f}")

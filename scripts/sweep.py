@@ -43,7 +43,7 @@ import time
 import types
 from pathlib import Path
 
-from fhx_common import DEFAULT_FMU, ROOT, constant_signal, fmu_is_built  # noqa: E402
+from fhx_common import DEFAULT_FMU, PAPER_INPUTS, ROOT, constant_signal, fmu_is_built  # noqa: E402
 
 GRID_DEFAULTS = {
     "fin_type": [1, 2],
@@ -51,12 +51,8 @@ GRID_DEFAULTS = {
     "particle_size_um": [100.0, 150.0, 200.0],
     "fidelity": [0, 1, 2],
 }
-CONDITIONS = {
-    "gas_temperature": 353.15,  # K, 80 degC
-    "cold_air_temperature": 293.15,  # K, 20 degC
-    "cold_air_velocity": 3.0,  # m/s
-    "dust_concentration": 150e-6,  # kg/m3
-}
+# The paper's conditions; the gas velocity is a grid axis.
+CONDITIONS = {k: v for k, v in PAPER_INPUTS.items() if k != "gas_velocity"}
 PARAMETER_COLUMNS = ["fin_type", "gas_velocity_m_s", "particle_size_um", "fidelity", "hours"]
 RESULT_COLUMNS = [
     "deposit_total_g", "deposit_center_g", "deposit_edge_g", "deposit_front_row_g",

@@ -7,6 +7,7 @@ Set FOULING_FMU to test another archive instead (it is then never built).
 
 import os
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -14,19 +15,12 @@ import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
-ROOT = Path(__file__).resolve().parents[2]
-FMU_PATH = ROOT / "target" / "fmu" / "FoulingHeatExchanger.fmu"
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scripts"))
+from fhx_common import DEFAULT_FMU as FMU_PATH, PAPER_HOURS, PAPER_INPUTS, ROOT  # noqa: E402
 
-# The paper's experiment (MODEL.md 8): 3 m/s exhaust at 80 degC, fresh air 20 degC at 3 m/s,
-# 150 mg/m3 of fiber dust, 5 hours, one-minute communication steps.
-PAPER_INPUTS = {
-    "gas_velocity": 3.0,
-    "gas_temperature": 353.15,
-    "cold_air_temperature": 293.15,
-    "cold_air_velocity": 3.0,
-    "dust_concentration": 150e-6,
-}
-STOP_TIME = 18000.0
+# The paper's experiment (PAPER_INPUTS, from scripts/fhx_common.py): 5 hours at one-minute
+# communication steps.
+STOP_TIME = PAPER_HOURS * 3600.0
 STEP = 60.0
 
 
