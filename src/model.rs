@@ -4,7 +4,9 @@
 //! variable table (`crate::variables`) and calls the methods below.
 
 use crate::physics::contact::ContactProperties;
-use crate::physics::deposit::{capped_kern_seaton_step, kern_seaton_factors};
+use crate::physics::deposit::{
+    capped_kern_seaton_step, kern_seaton_factors, linear_path_energy, LINEAR_ENERGY_RULE_LIMIT,
+};
 use crate::physics::exchanger::{BankGeometry, FinType};
 use crate::physics::fouling::{
     outlet_dust_concentration, Conditions, ExchangerDesign, FoulingExchanger, HeatState,
@@ -108,8 +110,6 @@ pub struct StreamOutputs {
     pub cold_air_face_velocity: f64,
     /// W
     pub fan_power: f64,
-    /// W
-    pub clean_recovered_heat: f64,
     /// kg/kg
     pub gas_outlet_humidity_ratio: f64,
     /// kg/s
@@ -257,8 +257,6 @@ struct CachedPoint {
     op: OperatingPoint,
     /// W
     heat_rate: Option<f64>,
-    /// The heat rate of the clean exchanger at `conditions`, W.
-    clean_heat_rate: Option<f64>,
 }
 
 /// A [`CachedPoint`] or none. Equal to any other: it is a pure function of the model's state,
@@ -284,7 +282,6 @@ impl StepCache {
                     conditions,
                     op,
                     heat_rate: None,
-                    clean_heat_rate: None,
                 };
                 point
             }
@@ -292,7 +289,6 @@ impl StepCache {
                 conditions,
                 op: exchanger.operating_point(&conditions),
                 heat_rate: None,
-                clean_heat_rate: None,
             }),
         }
     }
@@ -560,8 +556,10 @@ impl Model {
 
     /// Refuses flows given as volume or mass flow whose face velocity lies outside the declared
     /// range of the face-velocity inputs (the range the physics is built for).
-    fn check_face_velocities(&self) -> Result<(), ModelError> {
-        let (gas, cold) = self.stream_flows()?;
+    fn check_face_velocities(
+        &self,
+        (gas, cold): &(StreamFlow, StreamFlow),
+    ) -> Result<(), ModelError> {
         for (input, velocity) in [
             ("gas_velocity", gas.face_velocity),
             ("cold_air_velocity", cold.face_velocity),
@@ -603,7 +601,8 @@ impl Model {
         if self.plan.is_none() {
             return Err(ModelError::NotInitialized);
         }
-        self.check_face_velocities()?;
+        let flows = self.stream_flows()?;
+        self.check_face_velocities(&flows)?;
         let exchanger = self.plan.as_ref().ok_or(ModelError::NotInitialized)?;
         let cleaned: f64 = if self.inputs.cleaning {
             self.zone_mass.iter().sum()
@@ -623,28 +622,44 @@ impl Model {
         };
         let op = &point.op;
         let zones = start.len();
-        let (mut middle, mut end) = ([0.0; MAX_ZONES], [0.0; MAX_ZONES]);
-        let half = kern_seaton_factors(op.removal_rate, 0.5 * h);
+        let mut end = [0.0; MAX_ZONES];
         let whole = kern_seaton_factors(op.removal_rate, h);
         let mut captured = 0.0;
+        // Whether every zone follows the shared Kern–Seaton shape over the whole step (none
+        // reaches its blocked capacity during it): then the deposit moves along a straight line.
+        let mut on_one_line = true;
         for z in 0..zones {
-            let step = |factors, dt| {
-                let (rate, k) = (op.deposition_rate[z], op.removal_rate);
-                capped_kern_seaton_step(start[z], rate, k, dt, factors, exchanger.zone_capacity[z])
-            };
-            middle[z] = step(half, 0.5 * h).0;
-            let (mass, caught) = step(whole, h);
+            let capacity = exchanger.zone_capacity[z];
+            let (rate, k) = (op.deposition_rate[z], op.removal_rate);
+            let (mass, caught) = capped_kern_seaton_step(start[z], rate, k, h, whole, capacity);
+            on_one_line &= !(start[z] < capacity && mass >= capacity);
             end[z] = mass;
             captured += caught;
         }
         let (deposit_before, deposit_after): (f64, f64) =
             (start.iter().sum(), end[..zones].iter().sum());
-        let (middle, end) = (&middle[..zones], &end[..zones]);
+        let end = &end[..zones];
         let final_state = exchanger.heat(op, end);
-        let energy = h / 6.0
-            * (start_heat_rate
-                + 4.0 * exchanger.heat_rate(op, middle)
-                + final_state.balance.heat_rate);
+        let end_heat_rate = final_state.balance.heat_rate;
+        let energy = if on_one_line
+            && (end_heat_rate - start_heat_rate).abs()
+                <= LINEAR_ENERGY_RULE_LIMIT * start_heat_rate.abs().max(end_heat_rate.abs())
+        {
+            linear_path_energy(start_heat_rate, end_heat_rate, op.removal_rate, h, whole)
+        } else {
+            // Simpson's rule on the exact (capped) trajectory.
+            let half = kern_seaton_factors(op.removal_rate, 0.5 * h);
+            let mut middle = [0.0; MAX_ZONES];
+            for z in 0..zones {
+                let (rate, k) = (op.deposition_rate[z], op.removal_rate);
+                let capacity = exchanger.zone_capacity[z];
+                middle[z] = capped_kern_seaton_step(start[z], rate, k, 0.5 * h, half, capacity).0;
+            }
+            h / 6.0
+                * (start_heat_rate
+                    + 4.0 * exchanger.heat_rate(op, &middle[..zones])
+                    + end_heat_rate)
+        };
 
         self.zone_mass.copy_from_slice(end);
         self.time += h;
@@ -657,9 +672,9 @@ impl Model {
         o.dust_outlet_mass += (entered - captured).max(0.0);
         o.dust_removed_mass += (cleaned + captured - (deposit_after - deposit_before)).max(0.0);
         let warning = self.newly_blocked_zone();
-        self.write_outputs(&mut point, &final_state);
+        self.write_outputs(&point, &final_state, &flows);
         self.outputs_stale = false;
-        point.heat_rate = Some(final_state.balance.heat_rate);
+        point.heat_rate = Some(end_heat_rate);
         self.cache.0 = Some(point);
         Ok(warning)
     }
@@ -704,21 +719,23 @@ impl Model {
         };
         let mut point = self.cache.take_for(exchanger, self.conditions());
         let state = exchanger.heat(&point.op, &self.zone_mass);
-        self.write_outputs(&mut point, &state);
+        let flows = self.stream_flows().unwrap_or_default();
+        self.write_outputs(&point, &state, &flows);
         self.outputs_stale = false;
         point.heat_rate = Some(state.balance.heat_rate);
         self.cache.0 = Some(point);
     }
 
-    fn write_outputs(&mut self, point: &mut CachedPoint, state: &HeatState) {
+    fn write_outputs(
+        &mut self,
+        point: &CachedPoint,
+        state: &HeatState,
+        (gas, cold): &(StreamFlow, StreamFlow),
+    ) {
         let Some(exchanger) = self.plan.as_ref() else {
             return;
         };
         let op = &point.op;
-        let clean_heat_rate = *point.clean_heat_rate.get_or_insert_with(|| {
-            exchanger.heat_rate(op, &[0.0; MAX_ZONES][..self.zone_mass.len()])
-        });
-        let (gas, cold) = self.stream_flows().unwrap_or_default();
         let o = &mut self.outputs;
         let zone_total = |zone: usize| self.zone_mass.iter().skip(zone).step_by(ZONES).sum::<f64>();
         o.deposited_mass_center = zone_total(CENTER);
@@ -776,7 +793,6 @@ impl Model {
                 state.pressure_drop,
                 self.params.fan_efficiency,
             ),
-            clean_recovered_heat: clean_heat_rate,
             gas_outlet_humidity_ratio: outlet_humidity_ratio(
                 self.inputs.gas_humidity_ratio,
                 state.condensate_rate,
@@ -784,6 +800,24 @@ impl Model {
             ),
             dust_inlet_mass_flow: self.inputs.dust_concentration * gas.volume_flow,
         };
+    }
+
+    /// Heat the clean exchanger would recover at the current inputs, W (output
+    /// `clean_recovered_heat`). Computed when read, not in every step: it is one more heat balance,
+    /// on the operating point the last step or refresh cached when the inputs are still those.
+    /// 0 before initialization, like every output.
+    pub fn clean_recovered_heat(&self) -> f64 {
+        let Some(exchanger) = self.plan.as_ref() else {
+            return 0.0;
+        };
+        let clean = &[0.0; MAX_ZONES][..self.zone_mass.len()];
+        let conditions = self.conditions();
+        match &self.cache.0 {
+            Some(point) if point.conditions.is_identical_to(&conditions) => {
+                exchanger.heat_rate(&point.op, clean)
+            }
+            _ => exchanger.heat_rate(&exchanger.operating_point(&conditions), clean),
+        }
     }
 
     /// Completes a restored (deserialized) model once [`Model::check_restored`] accepted it:
@@ -861,6 +895,7 @@ mod tests {
             o.pressure_drop,
             o.sticking_fraction,
             m.time,
+            m.clean_recovered_heat(),
         ]
         .iter()
         .chain(&m.zone_mass)
@@ -910,6 +945,28 @@ mod tests {
             assert!(cached.outputs.deposited_mass > 0.0);
             assert!(hits > 20, "held stretches reuse the point ({hits} hits)");
         }
+    }
+
+    #[test]
+    fn clean_recovered_heat_is_the_clean_exchangers_heat_at_the_current_inputs() {
+        let mut model = Model::new();
+        assert_eq!(model.clean_recovered_heat(), 0.0, "before initialization");
+        model.initialize(0.0).unwrap();
+        model.step(86_400.0).unwrap();
+        // Inputs changed after the step, outputs not refreshed: still the current inputs' value.
+        model.inputs.gas_velocity = 4.2;
+        model.inputs.gas_temperature = 368.15;
+        model.mark_inputs_changed();
+        let mut clean = model.clone();
+        clean.zone_mass.fill(0.0);
+        clean.refresh_outputs();
+        assert!(model.outputs.deposited_mass > 0.0);
+        assert_eq!(
+            model.clean_recovered_heat().to_bits(),
+            clean.outputs.recovered_heat.to_bits()
+        );
+        model.refresh_outputs();
+        assert!(model.outputs.recovered_heat < model.clean_recovered_heat());
     }
 
     #[test]

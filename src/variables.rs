@@ -357,6 +357,28 @@ macro_rules! switch {
 /// A Real output row (no setter, no start), with the bounds it is guaranteed to stay within and
 /// its [`Dependence`] on the inputs.
 macro_rules! output {
+    // An output the model computes when it is read (see the method's doc).
+    ($vr:expr, $name:literal, method $method:ident, $unit:expr $(=> $display:literal)?, min $min:expr,
+     max $max:expr, $dependence:expr, $desc:literal) => {
+        Variable {
+            name: $name,
+            value_reference: $vr,
+            causality: Causality::Output,
+            variability: Variability::Continuous,
+            unit: $unit,
+            start: None,
+            min: $min,
+            max: $max,
+            description: $desc,
+            access: Access::Real {
+                get: |m| m.$method(),
+                set: None,
+            },
+            display: optional!($($display)?),
+            enumeration: None,
+            dependence: Some($dependence),
+        }
+    };
     ($vr:expr, $name:literal, $($field:ident).+, $unit:expr $(=> $display:literal)?, min $min:expr, max $max:expr,
      $dependence:expr, $desc:literal) => {
         Variable {
@@ -555,7 +577,7 @@ pub static VARIABLES: &[Variable] = &[
         Direct(COLD_AIR_FLOW), "Fresh air face velocity the physics uses (= cold_air_velocity when cold_air_flow_input is face_velocity)"),
     output!(146, "fan_power", flows.fan_power, Some("W") => "kW", min Some(0.0), max None,
         Direct(HEAT), "Fan shaft power to move the exhaust through the exchanger's pressure drop: outlet volume flow x pressure_drop / fan_efficiency"),
-    output!(147, "clean_recovered_heat", flows.clean_recovered_heat, Some("W") => "kW", min None, max None,
+    output!(147, "clean_recovered_heat", method clean_recovered_heat, Some("W") => "kW", min None, max None,
         Direct(HEAT), "Heat the clean exchanger would recover at the same inputs (fouling loss = clean_recovered_heat - recovered_heat)"),
     output!(148, "gas_outlet_humidity_ratio", flows.gas_outlet_humidity_ratio, Some("kg/kg"), min Some(0.0), max None,
         Direct(HEAT), "Exhaust water vapour per dry air at the outlet (lower than at the inlet by the condensate, condensation switch)"),
@@ -735,14 +757,17 @@ pub fn guid() -> String {
 pub fn check_value(variable: &Variable, value: f64) -> Result<(), String> {
     let lo = variable.min.unwrap_or(f64::NEG_INFINITY);
     let hi = variable.max.unwrap_or(f64::INFINITY);
-    let unit = variable.unit.map(|u| format!(" {u}")).unwrap_or_default();
+    // Formatted only for a message: this check runs on every step (the flows' face velocities).
+    let unit = || variable.unit.map(|u| format!(" {u}")).unwrap_or_default();
     if !value.is_finite() {
         return Err(format!(
-            "{} = {value} is not a finite number (declared range [{lo}, {hi}]{unit})",
-            variable.name
+            "{} = {value} is not a finite number (declared range [{lo}, {hi}]{})",
+            variable.name,
+            unit()
         ));
     }
     if value < lo || value > hi {
+        let unit = unit();
         return Err(format!(
             "{} = {value}{unit} is outside its declared range [{lo}, {hi}]{unit}{}",
             variable.name,

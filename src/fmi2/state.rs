@@ -28,8 +28,9 @@ use serde::{Deserialize, Serialize};
 /// The first bytes of every serialized state.
 pub const MAGIC: &[u8; 8] = b"FHXSTATE";
 /// Bumped whenever the payload layout changes (2: level-2 maps at several gas densities; 3: the
-/// dust balance's cumulative masses and level 0's tabulated response).
-pub const FORMAT_VERSION: u16 = 3;
+/// dust balance's cumulative masses and level 0's tabulated response; 4: clean_recovered_heat
+/// computed when read, level 0 stores every row).
+pub const FORMAT_VERSION: u16 = 4;
 /// Magic, version, GUID hash, length, checksum.
 pub const HEADER_LEN: usize = 8 + 2 + 8 + 8 + 8;
 /// The FNV-1a 64-bit offset basis, seed of both hashes.

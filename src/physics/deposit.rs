@@ -39,6 +39,45 @@ pub fn kern_seaton_factors(removal_rate: f64, step: f64) -> (f64, f64) {
     }
 }
 
+/// Mean over a step of the Kern–Seaton path's progress s(t) = (1 − e^{−kt})/(1 − e^{−kh}) from
+/// 0 to 1 (docs/physics.md §7 "Recovered energy"): (1/h) ∫₀ʰ s dt = (1 − g)/(1 − d) with the
+/// `factors` (d, g) = (e^{−kh}, (1 − e^{−kh})/(kh)) of [`kern_seaton_factors`] for `removal_rate`
+/// k (1/s) and `step` h (s); ½ without removal, → 1 as kh grows (the deposit settles early).
+/// Below kh = 1e-3 the series ½ + kh/12 − (kh)³/720 (the direct form cancels there).
+pub fn kern_seaton_path_mean(removal_rate: f64, step: f64, factors: (f64, f64)) -> f64 {
+    let x = removal_rate * step;
+    if x <= 1e-3 {
+        let x = x.max(0.0);
+        return 0.5 + x / 12.0 - x.powi(3) / 720.0;
+    }
+    let (decay, growth) = factors;
+    (1.0 - growth) / (1.0 - decay)
+}
+
+/// Largest relative change of the heat rate over a step for which [`linear_path_energy`] is used
+/// (docs/physics.md §7 "Recovered energy"). Its error is the heat rate's curvature along the
+/// deposit's path, measured at 3.3 (ΔQ/Q)² of the step's energy (the paper's experiment, one
+/// step of 1 h and of 5 h against 1-s steps): 3.3e-10 at this limit. Larger changes take
+/// Simpson's rule.
+pub const LINEAR_ENERGY_RULE_LIMIT: f64 = 1e-5;
+
+/// Energy over a step whose zones all follow the shared Kern–Seaton shape (none reaching its
+/// blocked capacity during the step), J: the deposit then moves along the straight line from the
+/// start to the end deposit, m(t) = m₀ + s(t)(m₁ − m₀), and with the heat rate linear along that
+/// line, E = h (Q₀ + (Q₁ − Q₀) s̄) with s̄ from [`kern_seaton_path_mean`] (docs/physics.md §7
+/// "Recovered energy"). `start_heat_rate` Q₀ and `end_heat_rate` Q₁ in W, `factors` from
+/// [`kern_seaton_factors`] for (k, h), `step` h in s.
+pub fn linear_path_energy(
+    start_heat_rate: f64,
+    end_heat_rate: f64,
+    removal_rate: f64,
+    step: f64,
+    factors: (f64, f64),
+) -> f64 {
+    let mean = kern_seaton_path_mean(removal_rate, step, factors);
+    step * (start_heat_rate + (end_heat_rate - start_heat_rate) * mean)
+}
+
 /// One zone's exact Kern–Seaton step with its fin gap closing at `capacity` (kg): the deposit
 /// follows [`kern_seaton_step`] until it reaches the capacity at t*, then stays there, the blocked
 /// zone catching only what removal takes away (k · capacity) while the rest of its dust passes on
@@ -187,5 +226,62 @@ mod tests {
             max_relative = 1e-12
         );
         assert_eq!(fouled_film_coefficient(0.0, 0.02), 0.0);
+    }
+
+    #[test]
+    fn the_path_mean_is_the_time_mean_of_the_kern_seaton_progress() {
+        // Midpoint rule with many points against the closed form, across the series switch.
+        for &(k, h) in &[
+            (0.0, 10.0),
+            (1e-9, 60.0),
+            (1e-5, 60.0),
+            (1e-5, 99.0),
+            (2e-5, 3600.0),
+            (1e-4, 5e5),
+        ] {
+            let x: f64 = k * h;
+            let s = |t: f64| {
+                if x > 0.0 {
+                    (-k * t).exp_m1() / (-x).exp_m1()
+                } else {
+                    t / h
+                }
+            };
+            let n = 200_000;
+            let numeric = (0..n)
+                .map(|i| s((i as f64 + 0.5) * h / n as f64))
+                .sum::<f64>()
+                / n as f64;
+            let closed = kern_seaton_path_mean(k, h, kern_seaton_factors(k, h));
+            assert_relative_eq!(closed, numeric, max_relative = 1e-9);
+        }
+        // Continuous at the series switch and 1 − 1/kh for long steps.
+        let at = |x: f64| kern_seaton_path_mean(x, 1.0, kern_seaton_factors(x, 1.0));
+        assert_relative_eq!(
+            at(1e-3 * (1.0 - 1e-12)),
+            at(1e-3 * (1.0 + 1e-12)),
+            max_relative = 1e-13
+        );
+        assert_relative_eq!(at(50.0), 1.0 - 1.0 / 50.0, max_relative = 1e-15);
+    }
+
+    #[test]
+    fn the_linear_path_energy_is_exact_for_a_heat_rate_linear_in_the_deposit() {
+        // Q(m) = a − b m on the exact trajectory, integrated finely, against the closed form.
+        let (m0, rate, k, h) = (0.01, 3e-7, 2e-5, 7200.0);
+        let (a, b) = (12_500.0, 4.0e4);
+        let factors = kern_seaton_factors(k, h);
+        let m1 = kern_seaton_advance(m0, rate, h, factors);
+        let n = 100_000;
+        let numeric: f64 = (0..n)
+            .map(|i| {
+                let t = (i as f64 + 0.5) * h / n as f64;
+                a - b * kern_seaton_step(m0, rate, k, t)
+            })
+            .sum::<f64>()
+            * h
+            / n as f64;
+        let closed = linear_path_energy(a - b * m0, a - b * m1, k, h, factors);
+        assert_relative_eq!(closed, numeric, max_relative = 1e-10);
     }
 }
