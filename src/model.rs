@@ -456,7 +456,7 @@ impl Model {
             0 => Resolution {
                 size_bins: None,
                 angular_zones: None,
-                resolve_rows: false,
+                row_system: false,
                 trajectories: None,
                 lumped: Some(LumpedGrid {
                     size_nodes: LUMPED_SIZE_NODES,
@@ -468,14 +468,14 @@ impl Model {
             1 => Resolution {
                 size_bins: Some(count("size_bins", p.size_bins)?),
                 angular_zones: Some(count("angular_zones", p.angular_zones)?),
-                resolve_rows: true,
+                row_system: true,
                 trajectories: None,
                 lumped: None,
             },
             2 => Resolution {
                 size_bins: Some(count("size_bins", p.size_bins)?),
                 angular_zones: None,
-                resolve_rows: true,
+                row_system: true,
                 trajectories: Some(TrajectorySettings {
                     offsets: count("trajectory_count", p.trajectory_count)?,
                     tolerance: p.trajectory_tolerance,
@@ -670,7 +670,13 @@ impl Model {
         let o = &mut self.outputs;
         o.dust_entered_mass += entered;
         o.dust_outlet_mass += (entered - captured).max(0.0);
-        o.dust_removed_mass += (cleaned + captured - (deposit_after - deposit_before)).max(0.0);
+        // Without removal nothing but cleaning takes deposit away: exactly, not to round-off.
+        let removed = if op.removal_rate > 0.0 {
+            (captured - (deposit_after - deposit_before)).max(0.0)
+        } else {
+            0.0
+        };
+        o.dust_removed_mass += cleaned + removed;
         let warning = self.newly_blocked_zone();
         self.write_outputs(&point, &final_state, &flows);
         self.outputs_stale = false;
@@ -692,12 +698,10 @@ impl Model {
             }
             self.blocked_reported[z] = true;
             let name = ZONE_NAMES[z % ZONES];
-            let (group, rows) = (z / ZONES, exchanger.rows_in_group(z / ZONES));
-            names.push(match (capacity.len() > ZONES, rows) {
-                (false, _) => name.to_string(),
-                (true, 1) => format!("{name}, row {}", group + 1),
-                // Level 0's rear group: its mean deposit closed the gap.
-                (true, _) => format!("{name}, rows {}-{}", group + 1, group + rows),
+            names.push(if capacity.len() > ZONES {
+                format!("{name}, row {}", z / ZONES + 1)
+            } else {
+                name.to_string()
             });
         }
         if names.is_empty() {
@@ -859,6 +863,7 @@ impl Model {
             let consistent = plan.design == self.design()?
                 && Ok(plan.resolution) == self.resolution()
                 && plan.switches == self.switches()
+                && plan.zone_capacity.len() == plan.design.evaporator.rows * ZONES
                 && plan.classes.len() == plan.resolution.size_bins.unwrap_or(1)
                 && plan.classes.iter().all(|c| {
                     c.families.is_some() == plan.resolution.trajectories.is_some()

@@ -148,6 +148,13 @@ fn outputs_declared_step_only_change_in_a_step_and_parameter_only_ones_never() {
                 Some(Dependence::ParametersOnly) => {
                     assert!(!changed, "{name}: {} changed in a step", output.name)
                 }
+                // Without removal (and no cleaning) nothing is removed: exactly zero.
+                Some(Dependence::StepOnly)
+                    if output.name == "dust_removed_mass" && name.contains("removal off") =>
+                {
+                    assert!(!changed, "{name}: dust was removed without removal");
+                    assert_eq!(model.outputs.dust_removed_mass, 0.0, "{name}");
+                }
                 Some(Dependence::StepOnly) if output.name != "recovered_energy" => {
                     // The deposit grows in every configuration's first hours (none blocks).
                     assert!(changed, "{name}: {} did not change in a step", output.name)

@@ -4,18 +4,22 @@
 //! tests pin the accuracy at a cost of a few seconds (two level-2 models, built once).
 
 use fouling_heat_exchanger::physics::gas::GasProperties;
+use fouling_heat_exchanger::physics::lumped::CAPTURE;
 use fouling_heat_exchanger::Model;
 
-/// Largest relative error of the table's total capture against direct evaluation, over face
-/// velocities 0.5–10 m/s and exhaust temperatures 0–200 °C between the nodes.
-fn worst_table_error(configure: impl FnOnce(&mut Model)) -> (f64, f64, f64) {
+/// Largest relative error of the table's capture against direct evaluation, over face velocities
+/// 0.5–10 m/s and exhaust temperatures 0–200 °C between the nodes: of the total, and of each
+/// row's, both relative to the total. Returns (error, U, T, row; `None` = total).
+fn worst_table_error(configure: impl FnOnce(&mut Model)) -> (f64, f64, f64, Option<usize>) {
     let mut model = Model::new();
     configure(&mut model);
     let ex = model.build_exchanger().unwrap();
     let grid = ex.resolution.lumped.expect("level 0 tabulates");
     let classes = ex.lumped_classes(&grid);
     let table = ex.lumped.as_ref().expect("level 0 has its table");
-    let mut worst = (0.0, 0.0, 0.0);
+    let zones = ex.stored_zones();
+    assert_eq!(table.captures(), zones, "a capture per zone of every row");
+    let mut worst = (0.0, 0.0, 0.0, None);
     for iu in 0..39 {
         for it in 0..17 {
             let u = 0.5 + 0.25 * iu as f64 + 0.013;
@@ -23,13 +27,22 @@ fn worst_table_error(configure: impl FnOnce(&mut Model)) -> (f64, f64, f64) {
             let t = t.min(473.15);
             let gas = GasProperties::of_air(t, model.params.ambient_pressure);
             let speeds: Vec<f64> = classes.iter().map(|c| ex.settling_speed(c, &gas)).collect();
-            let direct: f64 = ex.distribution_response(&classes, &speeds, u, t)[..4]
-                .iter()
-                .sum();
-            let tabulated: f64 = table.at(u, t)[..4].iter().sum();
-            let error = (tabulated / direct - 1.0).abs();
-            if direct > 1e-9 && error > worst.0 {
-                worst = (error, u, t);
+            let mut direct = vec![0.0; CAPTURE + zones];
+            ex.distribution_response(&classes, &speeds, u, t, &mut direct);
+            let tabulated = table.at(u, t);
+            let (direct, tabulated) = (&direct[CAPTURE..], &tabulated[CAPTURE..CAPTURE + zones]);
+            let total: f64 = direct.iter().sum();
+            // The total relative to itself, each row relative to the total (what the row's
+            // share of the deposit and the heat see).
+            let mut check = |d: f64, x: f64, row| {
+                let error = (x - d).abs() / total;
+                if total > 1e-9 && error > worst.0 {
+                    worst = (error, u, t, row);
+                }
+            };
+            check(total, tabulated.iter().sum(), None);
+            for (row, (d, x)) in direct.chunks(2).zip(tabulated.chunks(2)).enumerate() {
+                check(d.iter().sum(), x.iter().sum(), Some(row));
             }
         }
     }
@@ -45,6 +58,8 @@ fn the_table_matches_direct_evaluation_between_its_nodes() {
                 m.params.gravity_settling = settling;
             });
             // Measured ≤ 0.4 %.
+            // Measured ≤ 0.14 % (total and every row, as fractions of the total capture).
+            eprintln!("fin {fin_type}, settling {settling}: {worst:?}");
             assert!(
                 worst.0 < 5e-3,
                 "fin {fin_type}, settling {settling}: {worst:?}"
@@ -56,6 +71,7 @@ fn the_table_matches_direct_evaluation_between_its_nodes() {
         m.params.particle_size_min = 150e-6;
         m.params.particle_size_max = 150e-6;
     });
+    eprintln!("one size: {worst:?}");
     assert!(worst.0 < 5e-3, "one size: {worst:?}");
 }
 

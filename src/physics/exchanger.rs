@@ -233,21 +233,26 @@ pub fn counterflow_effectiveness(row_effectiveness: f64, rows: usize, capacity_r
     (zn - 1.0) / (zn - capacity_ratio)
 }
 
-/// Effectiveness of two exchangers of effectiveness `first` and `second` in counterflow
-/// (docs/physics.md §8, level 0's front row and the rows behind it): with Z_i = (1 − ε_i C_r)/(1 − ε_i),
-/// ε = (Z₁Z₂ − 1)/(Z₁Z₂ − C_r), the form of [`counterflow_effectiveness`] for unequal parts; at
-/// C_r = 1, ε/(1 − ε) = Σ ε_i/(1 − ε_i). Both orders give the same. `capacity_ratio` C_min/C_max.
-pub fn counterflow_pair_effectiveness(first: f64, second: f64, capacity_ratio: f64) -> f64 {
-    let (a, b) = (first.clamp(0.0, 1.0), second.clamp(0.0, 1.0));
-    if a >= 1.0 || b >= 1.0 {
-        return 1.0;
+/// Effectiveness of rows of effectiveness `rows` (each on the C_min basis) in counterflow
+/// (docs/physics.md §8, level 0's rows, each with its own deposit): with
+/// Z_i = (1 − ε_i C_r)/(1 − ε_i), ε = (ΠZ_i − 1)/(ΠZ_i − C_r), the form of
+/// [`counterflow_effectiveness`] for unequal rows; at C_r = 1, ε/(1 − ε) = Σ ε_i/(1 − ε_i). The
+/// order of the rows does not matter. `capacity_ratio` C_min/C_max; 0 for no rows.
+pub fn counterflow_series_effectiveness(rows: &[f64], capacity_ratio: f64) -> f64 {
+    let mut product = 1.0;
+    let mut sum = 0.0;
+    for &e in rows {
+        let e = e.clamp(0.0, 1.0);
+        if e >= 1.0 {
+            return 1.0;
+        }
+        product *= (1.0 - e * capacity_ratio) / (1.0 - e);
+        sum += e / (1.0 - e);
     }
     if (1.0 - capacity_ratio).abs() < 1e-7 {
-        let x = a / (1.0 - a) + b / (1.0 - b);
-        return x / (1.0 + x);
+        return sum / (1.0 + sum);
     }
-    let z = (1.0 - a * capacity_ratio) / (1.0 - a) * (1.0 - b * capacity_ratio) / (1.0 - b);
-    (z - 1.0) / (z - capacity_ratio)
+    (product - 1.0) / (product - capacity_ratio)
 }
 
 /// Heat transferred and outlet temperatures.
@@ -357,6 +362,23 @@ mod tests {
             .collect();
         assert!(e.windows(2).all(|w| w[1] > w[0]));
         assert!(e.iter().all(|&x| x < 1.0));
+    }
+
+    #[test]
+    fn unequal_rows_in_counterflow_reduce_to_the_equal_row_form() {
+        for ratio in [0.0, 0.3, 0.8, 1.0 - 2e-7, 1.0] {
+            for n in [1usize, 2, 4, 11] {
+                let equal = counterflow_series_effectiveness(&vec![0.27; n], ratio);
+                let closed = counterflow_effectiveness(0.27, n, ratio);
+                assert_relative_eq!(equal, closed, max_relative = 1e-6);
+            }
+            // The order of unequal rows does not matter.
+            let forward = counterflow_series_effectiveness(&[0.4, 0.1, 0.25], ratio);
+            let backward = counterflow_series_effectiveness(&[0.25, 0.1, 0.4], ratio);
+            assert_relative_eq!(forward, backward, max_relative = 1e-13);
+        }
+        assert_eq!(counterflow_series_effectiveness(&[], 0.5), 0.0);
+        assert_eq!(counterflow_series_effectiveness(&[0.3, 1.0], 0.5), 1.0);
     }
 
     #[test]

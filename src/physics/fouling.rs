@@ -28,16 +28,16 @@ use super::deposit::{
     deposit_thickness, fouled_film_coefficient, fouling_resistance, wall_shear_stress,
 };
 use super::exchanger::{
-    counterflow_effectiveness, counterflow_pair_effectiveness, film_coefficient, fin_efficiency,
-    heat_balance, pressure_drop, row_effectiveness, side_effectiveness, surface_efficiency,
-    BankConstants, BankGeometry, FinType, HeatBalance,
+    counterflow_series_effectiveness, film_coefficient, fin_efficiency, heat_balance,
+    pressure_drop, row_effectiveness, side_effectiveness, surface_efficiency, BankConstants,
+    BankGeometry, FinType, HeatBalance,
 };
 use super::gas::{GasProperties, AIR_GAS_CONSTANT};
 use super::impaction::{
     collision_efficiency, drag_correction, impact_speed_and_angle_factor, normal_cdf,
     particle_reynolds, schiller_naumann, settling_velocity, stokes_number,
 };
-use super::lumped::{ResponseTable, CAPTURE, EFFICIENCY, IMPACT_SPEED, QUANTITIES, STICKING};
+use super::lumped::{ResponseTable, CAPTURE, EFFICIENCY, IMPACT_SPEED, MAX_CAPTURES, STICKING};
 use super::moist_air::{
     humid_heat_capacity, moist_air_enthalpy, saturation_humidity_ratio, vapour_partial_pressure,
     wet_row_balance,
@@ -92,12 +92,13 @@ pub struct Resolution {
     pub size_bins: Option<usize>,
     /// Quadrature bands of the impact map over the sticking window; `None` = 4-point Gauss (level 0).
     pub angular_zones: Option<usize>,
-    /// Per-row deposits and the row system; `false` = rows alike with the closed-form ε_n.
-    pub resolve_rows: bool,
+    /// Rows in counterflow as the 2n×2n linear system (nalgebra, levels 1 and 2); `false` = the
+    /// closed form for a series of unequal rows (level 0). Every level stores every row.
+    pub row_system: bool,
     /// Resolved impact maps from particle trajectories (level 2); `None` = the ballistic map.
     pub trajectories: Option<TrajectorySettings>,
-    /// Level 0: the distribution's response tabulated over (U, T) at initialization, two stored
-    /// row groups (the front row, the rows behind it); `None` at levels 1 and 2.
+    /// Level 0: the distribution's response tabulated over (U, T) at initialization, every row's
+    /// capture; `None` at levels 1 and 2.
     pub lumped: Option<LumpedGrid>,
 }
 
@@ -449,11 +450,8 @@ impl FoulingExchanger {
             evaporator: Side::of(design.evaporator),
             condenser: Side::of(design.condenser),
         };
-        exchanger.zone_capacity = (0..exchanger.stored_rows())
-            .flat_map(|g| {
-                let rows = exchanger.rows_in_group(g) as f64;
-                zone_area.map(|a| design.deposit_density * a * rows * half_gap)
-            })
+        exchanger.zone_capacity = (0..geo.rows)
+            .flat_map(|_| zone_area.map(|a| design.deposit_density * a * half_gap))
             .collect();
         if let Some(grid) = resolution.lumped {
             exchanger.lumped = Some(exchanger.tabulate(&grid, map_gas_temperatures));
@@ -475,26 +473,6 @@ impl FoulingExchanger {
         self.zone_capacity.len()
     }
 
-    /// Number of stored rows: every row at levels 1 and 2; at level 0 the front row and, with more
-    /// than one row, one group for the rows behind it.
-    pub fn stored_rows(&self) -> usize {
-        let rows = self.design.evaporator.rows;
-        if self.resolution.resolve_rows {
-            rows
-        } else {
-            rows.min(2)
-        }
-    }
-
-    /// Rows that stored row `group` stands for (1, or rows − 1 for level 0's rear group).
-    pub fn rows_in_group(&self, group: usize) -> usize {
-        if self.resolution.resolve_rows || group == 0 {
-            1
-        } else {
-            self.design.evaporator.rows - 1
-        }
-    }
-
     /// Level 0's table (module [`super::lumped`]): at each (U, T) node the zonal physics integrated
     /// over the size distribution by a composite 4-point Gauss–Legendre rule in the fiber size.
     fn tabulate(&self, grid: &LumpedGrid, temperatures: (f64, f64)) -> ResponseTable {
@@ -510,7 +488,8 @@ impl FoulingExchanger {
             grid.velocity_nodes,
             (lo, hi),
             grid.temperature_nodes,
-            |u, t| {
+            self.stored_zones(),
+            |u, t, out| {
                 // Settling speeds depend on the temperature only: once per temperature node.
                 if t.to_bits() != speeds_at.to_bits() {
                     let gas = GasProperties::of_air(t, d.pressure);
@@ -520,7 +499,7 @@ impl FoulingExchanger {
                         .collect();
                     speeds_at = t;
                 }
-                self.distribution_response(&classes, &speeds, u, t)
+                self.distribution_response(&classes, &speeds, u, t, out)
             },
         )
     }
@@ -560,33 +539,36 @@ impl FoulingExchanger {
 
     /// The response of `classes` (with their settling speeds `settling_speeds`, m/s, from
     /// [`Self::settling_speed`] at this temperature) at face velocity `velocity` (m/s) and exhaust
-    /// temperature `temperature` (K): per level-0 zone the fraction of the entering dust it captures (front
-    /// row; the rows behind it, Σ_{r=1}^{n−1} (1 − f)^r of each class's own row capture f), and the
-    /// front row's mass-weighted sticking, collision efficiency and impact speed (module
-    /// [`super::lumped`]'s layout).
+    /// temperature `temperature` (K), written to `out` in module [`super::lumped`]'s layout (zeroed
+    /// by the caller, [`CAPTURE`] + [`Self::stored_zones`] entries): the front row's mass-weighted
+    /// sticking, collision efficiency and impact speed, and per row and zone the fraction of the
+    /// entering dust it captures, each class depleted row by row (row r catches (1 − f)^r of the
+    /// class's own row capture f).
     pub fn distribution_response(
         &self,
         classes: &[SizeClass],
         settling_speeds: &[f64],
         velocity: f64,
         temperature: f64,
-    ) -> [f64; QUANTITIES] {
+        out: &mut [f64],
+    ) {
         let gas = GasProperties::of_air(temperature, self.design.pressure);
         let rows = self.design.evaporator.rows;
-        let mut v = [0.0; QUANTITIES];
         for (class, &settling) in classes.iter().zip(settling_speeds) {
             let (center, caught) = self.class_capture(class, &gas, velocity, settling);
-            let behind = rows_in_series(caught[CENTER] + caught[EDGE], rows) - 1.0;
             let w = class.mass_fraction;
-            v[CAPTURE] += w * caught[CENTER];
-            v[CAPTURE + 1] += w * caught[EDGE];
-            v[CAPTURE + 2] += w * caught[CENTER] * behind.max(0.0);
-            v[CAPTURE + 3] += w * caught[EDGE] * behind.max(0.0);
-            v[STICKING] += w * center.sticking;
-            v[EFFICIENCY] += w * center.efficiency;
-            v[IMPACT_SPEED] += w * center.impact_speed;
+            out[STICKING] += w * center.sticking;
+            out[EFFICIENCY] += w * center.efficiency;
+            out[IMPACT_SPEED] += w * center.impact_speed;
+            let per_row = caught[CENTER] + caught[EDGE];
+            let mut reaching = w;
+            for row in out[CAPTURE..CAPTURE + rows * ZONES].chunks_exact_mut(ZONES) {
+                for (fraction, &zone) in row.iter_mut().zip(&caught) {
+                    *fraction += reaching * zone;
+                }
+                reaching *= 1.0 - per_row;
+            }
         }
-        v
     }
 
     /// One class at one gas state: its impact on the central windward zone and the fractions of
@@ -654,16 +636,13 @@ impl FoulingExchanger {
         let face_area = self.evaporator.constants.face_area;
         let dust_flow = c.dust_concentration * u * face_area;
 
-        // Per stored row and zone, dust caught (kg/s); per class the dust is depleted row by row.
-        let stored_rows = self.stored_rows();
+        // Per row and zone, dust caught (kg/s); per class the dust is depleted row by row.
+        let zones = self.stored_zones();
         let mut deposition_rate = [0.0; MAX_ZONES];
         let (mut sticking, mut efficiency, mut impact_velocity) = (0.0, 0.0, 0.0);
         if let Some(table) = &self.lumped {
             let v = table.at(u, c.gas_temperature);
-            for (rate, fraction) in deposition_rate[..stored_rows * ZONES]
-                .iter_mut()
-                .zip(&v[CAPTURE..])
-            {
+            for (rate, fraction) in deposition_rate[..zones].iter_mut().zip(&v[CAPTURE..]) {
                 *rate = dust_flow * fraction;
             }
             (sticking, efficiency, impact_velocity) = (v[STICKING], v[EFFICIENCY], v[IMPACT_SPEED]);
@@ -698,7 +677,7 @@ impl FoulingExchanger {
             dust_flow,
             removal_rate: removal,
             deposition_rate,
-            zones: stored_rows * ZONES,
+            zones,
             sticking_fraction: sticking,
             collision_efficiency: efficiency,
             impact_velocity,
@@ -779,30 +758,21 @@ impl FoulingExchanger {
         let rows = geo.rows;
         let half_gap = 0.5 * geo.fin_gap();
         let row_area: f64 = self.zone_area.iter().sum();
-        // Masses per row: stored per row, or (level 0's rear group) spread evenly over its rows.
         let mut films = [0.0; MAX_ROWS];
         let (mut mean_resistance, mut thickness) = (0.0, [0.0f64; ZONES]);
         for (row, row_mass) in zone_mass.chunks_exact(ZONES).enumerate() {
-            let group_rows = self.rows_in_group(row) as f64;
-            let per_row_share = 1.0 / group_rows;
             let (mut resistance_sum, mut film_sum) = (0.0, 0.0);
             for (z, (&mass, &area)) in row_mass.iter().zip(&self.zone_area).enumerate() {
-                let t = deposit_thickness(mass * per_row_share, d.deposit_density, area)
-                    .clamp(0.0, half_gap);
+                let t = deposit_thickness(mass, d.deposit_density, area).clamp(0.0, half_gap);
                 let r = fouling_resistance(t, d.deposit_conductivity);
                 resistance_sum += area * r;
                 film_sum += area * fouled_film_coefficient(op.gas_film_coefficient, r);
                 thickness[z] = thickness[z].max(t);
             }
             films[row] = film_sum / row_area;
-            mean_resistance += group_rows * resistance_sum / row_area;
+            mean_resistance += resistance_sum / row_area;
         }
         mean_resistance /= rows as f64;
-        if !self.resolution.resolve_rows && rows > 1 {
-            // Level 0: every row behind the front one carries the rear group's mean deposit.
-            let rear = films[1];
-            films[1..rows].fill(rear);
-        }
         let (balance, latent) = if self.switches.condensation && op.humidity_ratio > 0.0 {
             self.wet_rows(op, &films[..rows])
         } else {
@@ -812,7 +782,8 @@ impl FoulingExchanger {
     }
 
     /// Sensible heat balance with the gas-side film coefficient `films` (W/(m²·K)) of each row:
-    /// the closed-form ε_n with rows alike, the row system otherwise (docs/physics.md §8).
+    /// the rows in counterflow as the linear row system (levels 1 and 2) or in closed form
+    /// (level 0; docs/physics.md §8).
     fn dry_rows(&self, op: &OperatingPoint, films: &[f64]) -> HeatBalance {
         let d = &self.design;
         let geo = &d.evaporator;
@@ -828,24 +799,18 @@ impl FoulingExchanger {
                 row_resistance,
             )
         };
-        let effectiveness = if self.resolution.resolve_rows {
-            let mut e0 = [0.0; MAX_ROWS];
-            for (e, &film) in e0.iter_mut().zip(films) {
-                *e = row_e0(film);
-            }
-            solve_counterflow_rows(&e0[..films.len()], op.hot_capacity, op.cold_capacity)
+        let mut e0 = [0.0; MAX_ROWS];
+        for (e, &film) in e0.iter_mut().zip(films) {
+            *e = row_e0(film);
+        }
+        let e0 = &e0[..films.len()];
+        let effectiveness = if self.resolution.row_system {
+            solve_counterflow_rows(e0, op.hot_capacity, op.cold_capacity)
         } else {
-            // Level 0: the front row and the identical rows behind it, in counterflow.
             let c_min = op.hot_capacity.min(op.cold_capacity);
             let c_max = op.hot_capacity.max(op.cold_capacity);
             let ratio = if c_max > 0.0 { c_min / c_max } else { 0.0 };
-            let front = row_e0(films[0]);
-            if geo.rows > 1 {
-                let rear = counterflow_effectiveness(row_e0(films[1]), geo.rows - 1, ratio);
-                counterflow_pair_effectiveness(front, rear, ratio)
-            } else {
-                front
-            }
+            counterflow_series_effectiveness(e0, ratio)
         };
         heat_balance(
             effectiveness,
@@ -957,16 +922,8 @@ struct Latent {
 pub const MAX_ROWS: usize = 20;
 /// Largest number of stored deposit zones.
 pub const MAX_ZONES: usize = MAX_ROWS * ZONES;
-
-/// Σ_{r<n} (1 − f)^r = (1 − (1 − f)^n)/f: the dust-weighted number of rows when each row catches the
-/// fraction `per_row` of what reaches it, evaluated without cancellation.
-fn rows_in_series(per_row: f64, rows: usize) -> f64 {
-    if per_row > 1e-12 {
-        -(rows as f64 * (-per_row).ln_1p()).exp_m1() / per_row
-    } else {
-        rows as f64
-    }
-}
+// Level 0's table holds a capture fraction per stored zone.
+const _: () = assert!(MAX_ZONES <= MAX_CAPTURES);
 
 /// Clean film coefficient of one side at face velocity `velocity` (m/s), W/(m²·K) (docs/physics.md §8).
 fn side_film_coefficient(

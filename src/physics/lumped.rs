@@ -4,9 +4,9 @@
 //! 200 µm. At initialization the zonal level's physics (per size class: collision efficiency,
 //! sticking, settling, the dust depleted row by row) is integrated over the declared size
 //! distribution at the nodes of a grid over the two inputs that change it — the exhaust face
-//! velocity U and temperature T — and a step interpolates. Stored per node: the fraction of the
-//! entering dust that each level-0 zone captures (front row and the rows behind it, each central
-//! windward and rest of the fin) and the mass-weighted diagnostics of the front row.
+//! velocity U and temperature T — and a step interpolates. Stored per node: the front row's
+//! mass-weighted diagnostics and the fraction of the entering dust that each zone of every row
+//! captures (central windward and rest of the fin).
 //!
 //! Grid: nodes uniform in x = √(U/U_max) (dense at the low speeds plants run at) and in T, cubic
 //! (Lagrange, four nodes) interpolation along each axis, so one lookup is two index computations
@@ -16,22 +16,30 @@
 
 use serde::{Deserialize, Serialize};
 
-/// Quantities stored per node.
-pub const QUANTITIES: usize = 7;
-/// Index of the first capture fraction; four follow: front central, front edge, rear central, rear
-/// edge (fractions of the dust entering the exchanger).
-pub const CAPTURE: usize = 0;
 /// Index of the front row's sticking fraction on the central windward zone (mass-weighted).
-pub const STICKING: usize = 4;
+pub const STICKING: usize = 0;
 /// Index of the collision efficiency on a pipe (mass-weighted).
-pub const EFFICIENCY: usize = 5;
+pub const EFFICIENCY: usize = 1;
 /// Index of the mean impact speed on the central windward zone, m/s (mass-weighted).
-pub const IMPACT_SPEED: usize = 6;
+pub const IMPACT_SPEED: usize = 2;
+/// Index of the first capture fraction: then one per stored zone, row by row (fractions of the
+/// dust entering the exchanger).
+pub const CAPTURE: usize = 3;
+/// Most capture fractions a table holds (the rows and zones the model stores at most).
+pub const MAX_CAPTURES: usize = 40;
+/// Most quantities per node.
+pub const MAX_QUANTITIES: usize = CAPTURE + MAX_CAPTURES;
 
 /// Capture fractions are tabulated as ln(f + floor): they fall by orders of magnitude over the
 /// velocity range (fibers rebound as impacts speed up), which a polynomial in ln f follows and
 /// one in f does not; the floor keeps a zero capture (no sticking) exactly zero.
 const CAPTURE_FLOOR: f64 = 1e-15;
+
+/// Above this spread of ln f over a lookup's 16 nodes (four decades) a capture fraction is
+/// interpolated in f instead: such a stencil straddles a cut-off to zero (the rows behind a front
+/// row that settling fills, a sticking window closing), where a polynomial in ln f swings by
+/// orders of magnitude and one in f, held within its nodes, stays within the local range.
+const WIDE_LN_SPREAD: f64 = 9.21;
 
 /// The tabulated response over (U, T).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -44,33 +52,46 @@ pub struct ResponseTable {
     temperature_range: (f64, f64),
     /// Temperature nodes (1, or ≥ 4).
     temperature_nodes: usize,
-    /// Node values, temperature-major: `values[t * velocity_nodes + u]`.
-    values: Vec<[f64; QUANTITIES]>,
+    /// Quantities per node: [`CAPTURE`] diagnostics and the capture fractions.
+    width: usize,
+    /// Node values, temperature-major, `width` per node: node (t, u) starts at
+    /// `(t * velocity_nodes + u) * width`.
+    values: Vec<f64>,
+    /// The capture fractions themselves (not their logarithms), [`Self::captures`] per node in
+    /// the node order of `values`: what a stencil with a [`WIDE_LN_SPREAD`] interpolates.
+    fractions: Vec<f64>,
 }
 
 impl ResponseTable {
-    /// Tabulates `response(U, T)` (m/s, K) on `velocity_nodes` × `temperature_nodes` nodes over
-    /// [0, `velocity_max`] × `temperature_range`.
+    /// Tabulates `response(U, T, out)` (m/s, K; `out` holds [`CAPTURE`] + `captures` quantities,
+    /// zeroed) on `velocity_nodes` × `temperature_nodes` nodes over [0, `velocity_max`] ×
+    /// `temperature_range`; `captures` at most [`MAX_CAPTURES`].
     pub fn build(
         velocity_max: f64,
         velocity_nodes: usize,
         temperature_range: (f64, f64),
         temperature_nodes: usize,
-        mut response: impl FnMut(f64, f64) -> [f64; QUANTITIES],
+        captures: usize,
+        mut response: impl FnMut(f64, f64, &mut [f64]),
     ) -> Self {
         let (lo, hi) = temperature_range;
         let temperature_nodes = if hi > lo { temperature_nodes.max(4) } else { 1 };
         let velocity_nodes = velocity_nodes.max(4);
-        let mut values = Vec::with_capacity(velocity_nodes * temperature_nodes);
+        let width = CAPTURE + captures.min(MAX_CAPTURES);
+        let mut values = vec![0.0; velocity_nodes * temperature_nodes * width];
+        let mut fractions =
+            Vec::with_capacity(velocity_nodes * temperature_nodes * (width - CAPTURE));
+        let mut nodes = values.chunks_exact_mut(width);
         for t in 0..temperature_nodes {
             let temperature = node(lo, hi, t, temperature_nodes);
             for u in 0..velocity_nodes {
                 let x = u as f64 / (velocity_nodes - 1) as f64;
-                let mut v = response(velocity_max * x * x, temperature);
-                for c in &mut v[CAPTURE..CAPTURE + 4] {
+                let Some(v) = nodes.next() else { break };
+                response(velocity_max * x * x, temperature, v);
+                for c in &mut v[CAPTURE..] {
+                    fractions.push(c.max(0.0));
                     *c = (c.max(0.0) + CAPTURE_FLOOR).ln();
                 }
-                values.push(v);
             }
         }
         ResponseTable {
@@ -78,8 +99,15 @@ impl ResponseTable {
             velocity_nodes,
             temperature_range: (lo, hi),
             temperature_nodes,
+            width,
             values,
+            fractions,
         }
+    }
+
+    /// Number of capture fractions per node.
+    pub fn captures(&self) -> usize {
+        self.width - CAPTURE
     }
 
     /// Whether the table is usable (what [`ResponseTable::build`] makes; a restored state is
@@ -92,14 +120,22 @@ impl ResponseTable {
             && (self.temperature_nodes == 1 || (self.temperature_nodes >= 4 && hi > lo))
             && lo.is_finite()
             && hi.is_finite()
-            && self.values.len() == self.velocity_nodes * self.temperature_nodes
-            && self.values.iter().flatten().all(|v| v.is_finite())
+            && (CAPTURE..=MAX_QUANTITIES).contains(&self.width)
+            && self.values.len() == self.velocity_nodes * self.temperature_nodes * self.width
+            && self.fractions.len()
+                == self.velocity_nodes * self.temperature_nodes * (self.width - CAPTURE)
+            && self
+                .values
+                .iter()
+                .chain(&self.fractions)
+                .all(|v| v.is_finite())
     }
 
     /// The interpolated response at face velocity `velocity` (m/s) and exhaust temperature
-    /// `temperature` (K), each clamped to the tabulated range; capture fractions in [0, 1] with
-    /// their sum at most 1.
-    pub fn at(&self, velocity: f64, temperature: f64) -> [f64; QUANTITIES] {
+    /// `temperature` (K), each clamped to the tabulated range, in the layout of the module's
+    /// indices (the first [`CAPTURE`] + [`Self::captures`] entries; the rest zero): capture
+    /// fractions in [0, 1] with their sum at most 1.
+    pub fn at(&self, velocity: f64, temperature: f64) -> [f64; MAX_QUANTITIES] {
         let x = (velocity.max(0.0) / self.velocity_max).sqrt().min(1.0);
         let (ui, uw) = cubic_weights(x * (self.velocity_nodes - 1) as f64, self.velocity_nodes);
         let (lo, hi) = self.temperature_range;
@@ -112,29 +148,50 @@ impl ResponseTable {
         } else {
             ([0; 4], [1.0, 0.0, 0.0, 0.0])
         };
-        let mut out = [0.0; QUANTITIES];
-        let (mut lowest, mut highest) = ([f64::INFINITY; 4], [f64::NEG_INFINITY; 4]);
-        for (&t, &wt) in ti.iter().zip(&tw) {
-            if wt == 0.0 {
-                continue;
+        let width = self.width;
+        let captures = width - CAPTURE;
+        let mut out = [0.0; MAX_QUANTITIES];
+        let (mut lowest, mut highest) = (
+            [f64::INFINITY; MAX_CAPTURES],
+            [f64::NEG_INFINITY; MAX_CAPTURES],
+        );
+        let stencils = ti.iter().zip(&tw).filter(|(_, &wt)| wt != 0.0);
+        for (&t, &wt) in stencils {
+            // The four velocity nodes of the stencil are adjacent: one contiguous block.
+            let start = (t * self.velocity_nodes + ui[0]) * width;
+            let block = &self.values[start..start + 4 * width];
+            let (n0, rest) = block.split_at(width);
+            let (n1, rest) = rest.split_at(width);
+            let (n2, n3) = rest.split_at(width);
+            let w = uw.map(|wu| wt * wu);
+            for q in 0..width {
+                out[q] += w[0] * n0[q] + w[1] * n1[q] + w[2] * n2[q] + w[3] * n3[q];
             }
-            let row = &self.values[t * self.velocity_nodes..(t + 1) * self.velocity_nodes];
-            for (&u, &wu) in ui.iter().zip(&uw) {
-                let w = wt * wu;
-                let node = &row[u];
-                for (o, v) in out.iter_mut().zip(node) {
-                    *o += w * v;
-                }
-                for c in 0..4 {
-                    lowest[c] = lowest[c].min(node[CAPTURE + c]);
-                    highest[c] = highest[c].max(node[CAPTURE + c]);
+            for c in 0..captures {
+                let q = CAPTURE + c;
+                let (low, high) = (&mut lowest[c], &mut highest[c]);
+                for v in [n0[q], n1[q], n2[q], n3[q]] {
+                    // Node values are finite (is_well_formed): plain comparisons, no NaN rules.
+                    if v < *low {
+                        *low = v;
+                    }
+                    if v > *high {
+                        *high = v;
+                    }
                 }
             }
         }
-        // Capture fractions were interpolated in ln(f + floor), held within their nodes' range.
-        let captures = &mut out[CAPTURE..CAPTURE + 4];
-        for (c, value) in captures.iter_mut().enumerate() {
-            let ln = value.clamp(lowest[c], highest[c]);
+        // Capture fractions were interpolated in ln(f + floor), held within their nodes' range;
+        // across a cut-off to zero, in f (held within its nodes' range too).
+        let fractions = &mut out[CAPTURE..width];
+        for (c, ((value, &low), &high)) in
+            fractions.iter_mut().zip(&lowest).zip(&highest).enumerate()
+        {
+            if high - low > WIDE_LN_SPREAD {
+                *value = self.interpolate_fraction(c, ti, tw, ui, uw).min(1.0);
+                continue;
+            }
+            let ln = value.clamp(low, high);
             // Round-off of exp(ln floor) − floor is no capture: a zone that catches nothing at
             // its nodes catches nothing between them.
             let fraction = ln.exp() - CAPTURE_FLOOR;
@@ -144,15 +201,40 @@ impl ResponseTable {
                 0.0
             };
         }
-        let total: f64 = captures.iter().sum();
+        let total: f64 = fractions.iter().sum();
         if total > 1.0 {
-            captures.iter_mut().for_each(|c| *c /= total);
+            fractions.iter_mut().for_each(|c| *c /= total);
         }
         for q in [STICKING, EFFICIENCY] {
             out[q] = out[q].clamp(0.0, 1.0);
         }
         out[IMPACT_SPEED] = out[IMPACT_SPEED].max(0.0);
         out
+    }
+}
+
+impl ResponseTable {
+    /// Capture fraction `c` interpolated in f on the stencil (`ti`, `tw`) × (`ui`, `uw`) of
+    /// [`ResponseTable::at`], held within the range of its 16 nodes.
+    fn interpolate_fraction(
+        &self,
+        c: usize,
+        ti: [usize; 4],
+        tw: [f64; 4],
+        ui: [usize; 4],
+        uw: [f64; 4],
+    ) -> f64 {
+        let captures = self.captures();
+        let (mut sum, mut low, mut high) = (0.0, f64::INFINITY, f64::NEG_INFINITY);
+        for (&t, &wt) in ti.iter().zip(&tw).filter(|(_, &wt)| wt != 0.0) {
+            for (k, &wu) in uw.iter().enumerate() {
+                let f = self.fractions[(t * self.velocity_nodes + ui[0] + k) * captures + c];
+                sum += wt * wu * f;
+                low = low.min(f);
+                high = high.max(f);
+            }
+        }
+        sum.clamp(low, high)
     }
 }
 
@@ -200,19 +282,30 @@ mod tests {
 
     #[test]
     fn the_table_interpolates_a_smooth_response_and_keeps_fractions_valid() {
-        let response = |u: f64, t: f64| {
-            let mut v = [0.0; QUANTITIES];
+        let response = |u: f64, t: f64, v: &mut [f64]| {
             v[CAPTURE] = 0.3 * (u / 30.0).sqrt() * (t / 400.0);
             v[CAPTURE + 1] = 0.9; // sum above 1 at high speed: rescaled
+            v[CAPTURE + 5] = 1e-6 * (-u / 3.0).exp(); // falls by orders: interpolated in ln f
             v[IMPACT_SPEED] = 0.8 * u;
-            v
         };
-        let table = ResponseTable::build(30.0, 40, (273.15, 473.15), 9, response);
+        let table = ResponseTable::build(30.0, 40, (273.15, 473.15), 9, 6, response);
         assert!(table.is_well_formed());
+        assert_eq!(table.captures(), 6);
         let v = table.at(3.7, 350.0);
         assert_relative_eq!(v[IMPACT_SPEED], 0.8 * 3.7, max_relative = 1e-9);
-        let sum: f64 = v[CAPTURE..CAPTURE + 4].iter().sum();
+        assert_relative_eq!(
+            v[CAPTURE + 5],
+            1e-6 * (-3.7f64 / 3.0).exp(),
+            max_relative = 1e-4
+        );
+        assert_eq!(
+            v[CAPTURE + 2],
+            0.0,
+            "no capture at any node is none between them"
+        );
+        let sum: f64 = v[CAPTURE..].iter().sum();
         assert!(sum <= 1.0 + 1e-15);
+        assert!(v[CAPTURE + 6..].iter().all(|&x| x == 0.0));
         // Outside the range: the nearest end.
         assert_eq!(table.at(50.0, 600.0), table.at(30.0, 473.15));
         let mut bad = table.clone();

@@ -85,4 +85,23 @@ mod tests {
         assert!(mixed > solve_counterflow_rows(&[0.1; 4], 870.0, 1040.0));
         assert!(mixed < solve_counterflow_rows(&[0.3; 4], 870.0, 1040.0));
     }
+
+    #[test]
+    fn unequal_rows_agree_with_the_closed_form_for_a_series() {
+        use crate::physics::exchanger::counterflow_series_effectiveness;
+        let rows = [0.42, 0.31, 0.18, 0.29, 0.05];
+        for (hot, cold) in [
+            (870.0, 1040.0),
+            (1040.0, 870.0),
+            (900.0, 900.0),
+            (500.0, 5000.0),
+        ] {
+            let ratio = f64::min(hot, cold) / f64::max(hot, cold);
+            for n in 1..=rows.len() {
+                let system = solve_counterflow_rows(&rows[..n], hot, cold);
+                let closed = counterflow_series_effectiveness(&rows[..n], ratio);
+                assert_relative_eq!(system, closed, max_relative = 1e-12);
+            }
+        }
+    }
 }

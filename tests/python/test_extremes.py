@@ -198,15 +198,18 @@ def test_a_year_without_removal_blocks_the_passage_and_warns_once_per_zone(make_
     assert np.all(blocked <= 1.0) and np.all(thickness <= thickness[-1])
     assert np.all(dp > 0.0) and dp[-1] < 100.0 * dp[0], "pressure drop finite and bounded"
 
-    # Level 0 stores the front row and the rows behind it: the front row's central windward gap
-    # closes first, the rear group's (its mean deposit) later; each zone is reported once.
+    # Level 0 stores every row: the front row's central windward gap closes first, the rows
+    # behind it later (the dust reaching them depleted); each zone is reported once, zones that
+    # close in the same step in one message.
     warned = [c for c in host.calls if c.startswith("fmi2DoStep") and c.endswith("-> WARNING")]
     messages = [m for m in host.log if "blocked the fin passage" in m[2]]
-    assert len(messages) == len(warned) == 2, host.log
+    assert len(messages) == len(warned) >= 2, host.log
     assert all(s == 1 and c == "logStatusWarning" for s, c, _ in messages)
-    front, rear = (m[2] for m in messages)
-    assert "central windward, row 1" in front, front
-    assert "central windward, rows 2-4" in rear, rear
+    front = messages[0][2]
+    assert "central windward, row 1" in front and "row 2" not in front, front
+    reported = [m[2].count(f"central windward, row {r};") + m[2].count(f"central windward, row {r} at")
+                for m in messages for r in range(1, 5)]
+    assert sum(reported) == 4 and max(reported) == 1, [m[2] for m in messages]
     # The step that blocked the front row is the one that first shows blocked_fraction = 1.
     first = int(np.argmax(blocked >= 1.0))
     assert f"t = {(first + 1) * 3600} s" in front, front

@@ -73,7 +73,7 @@ def test_front_row_holds_at_least_its_share(rectangular, fidelity):
     rows = 4
     front = rectangular["deposited_mass_front_row"][-1]
     total = rectangular["deposited_mass"][-1]
-    # The dust is depleted row by row, at level 0 too (it stores the front row and the rows behind).
+    # The dust is depleted row by row, at level 0 too (it stores every row).
     assert front > total / rows
 
 
