@@ -576,8 +576,12 @@ impl Model {
 
     /// The operating conditions of the physics (SI) from the current inputs.
     pub fn conditions(&self) -> Conditions {
+        self.conditions_with(&self.stream_flows().unwrap_or_default())
+    }
+
+    /// [`Model::conditions`] with the flows ([`Model::stream_flows`]) already at hand.
+    fn conditions_with(&self, (gas, cold): &(StreamFlow, StreamFlow)) -> Conditions {
         let i = &self.inputs;
-        let (gas, cold) = self.stream_flows().unwrap_or_default();
         Conditions {
             gas_velocity: gas.face_velocity,
             gas_temperature: i.gas_temperature,
@@ -591,9 +595,10 @@ impl Model {
     /// Advances the model by `h` seconds with the inputs held constant (zero-order hold).
     ///
     /// The deposit follows the exact Kern–Seaton solution over the step (docs/physics.md §7), capped at the
-    /// blocked gap; the recovered energy integrates the heat rate over the step with Simpson's rule
-    /// on the exact deposit trajectory, so any step size is stable and the 5-h experiment in one
-    /// step agrees with fine steps. Transactional: on error the model is left exactly as it was.
+    /// blocked gap; the recovered energy integrates the heat rate over the step on the exact
+    /// deposit trajectory (docs/physics.md §7 "Recovered energy"), so any step size is stable and
+    /// the 5-h experiment in one step agrees with fine steps. Transactional: on error the model is
+    /// left exactly as it was.
     pub fn step(&mut self, h: f64) -> Result<Option<ModelWarning>, ModelError> {
         if !(h.is_finite() && h > 0.0) {
             return Err(ModelError::InvalidStepSize(h));
@@ -613,7 +618,7 @@ impl Model {
             self.zone_mass.fill(0.0);
             self.blocked_reported.fill(false);
         }
-        let mut point = self.cache.take_for(exchanger, self.conditions());
+        let mut point = self.cache.take_for(exchanger, self.conditions_with(&flows));
         let start = &self.zone_mass;
         let start_heat_rate = match point.heat_rate {
             // The deposit is the one the cached heat rate was computed at, unless just cleaned.

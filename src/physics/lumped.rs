@@ -60,6 +60,10 @@ pub struct ResponseTable {
     /// The capture fractions themselves (not their logarithms), [`Self::captures`] per node in
     /// the node order of `values`: what a stencil with a [`WIDE_LN_SPREAD`] interpolates.
     fractions: Vec<f64>,
+    /// Per lookup stencil (origin node (t, u) as in `values`) and capture fraction, the lowest
+    /// and highest ln(f + floor) of its 16 nodes (4 with one temperature node): what a lookup
+    /// holds its result within, found once here instead of in every lookup. Two per capture.
+    stencil_ranges: Vec<f64>,
 }
 
 impl ResponseTable {
@@ -94,7 +98,7 @@ impl ResponseTable {
                 }
             }
         }
-        ResponseTable {
+        let mut table = ResponseTable {
             velocity_max,
             velocity_nodes,
             temperature_range: (lo, hi),
@@ -102,7 +106,36 @@ impl ResponseTable {
             width,
             values,
             fractions,
+            stencil_ranges: Vec::new(),
+        };
+        table.stencil_ranges = table.ranges_of_stencils();
+        table
+    }
+
+    /// The lowest and highest ln-capture of every stencil ([`Self::stencil_ranges`]'s layout).
+    fn ranges_of_stencils(&self) -> Vec<f64> {
+        let (nu, nt, width) = (self.velocity_nodes, self.temperature_nodes, self.width);
+        let captures = width - CAPTURE;
+        let stencil_temperatures = nt.min(4);
+        let mut ranges = vec![0.0; nu * nt * captures * 2];
+        for t0 in 0..=nt - stencil_temperatures {
+            for u0 in 0..=nu - 4 {
+                let origin = (t0 * nu + u0) * captures * 2;
+                for c in 0..captures {
+                    let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
+                    for t in t0..t0 + stencil_temperatures {
+                        for u in u0..u0 + 4 {
+                            let v = self.values[(t * nu + u) * width + CAPTURE + c];
+                            low = low.min(v);
+                            high = high.max(v);
+                        }
+                    }
+                    ranges[origin + 2 * c] = low;
+                    ranges[origin + 2 * c + 1] = high;
+                }
+            }
         }
+        ranges
     }
 
     /// Number of capture fractions per node.
@@ -124,6 +157,7 @@ impl ResponseTable {
             && self.values.len() == self.velocity_nodes * self.temperature_nodes * self.width
             && self.fractions.len()
                 == self.velocity_nodes * self.temperature_nodes * (self.width - CAPTURE)
+            && self.stencil_ranges == self.ranges_of_stencils()
             && self
                 .values
                 .iter()
@@ -151,10 +185,6 @@ impl ResponseTable {
         let width = self.width;
         let captures = width - CAPTURE;
         let mut out = [0.0; MAX_QUANTITIES];
-        let (mut lowest, mut highest) = (
-            [f64::INFINITY; MAX_CAPTURES],
-            [f64::NEG_INFINITY; MAX_CAPTURES],
-        );
         let stencils = ti.iter().zip(&tw).filter(|(_, &wt)| wt != 0.0);
         for (&t, &wt) in stencils {
             // The four velocity nodes of the stencil are adjacent: one contiguous block.
@@ -167,26 +197,14 @@ impl ResponseTable {
             for q in 0..width {
                 out[q] += w[0] * n0[q] + w[1] * n1[q] + w[2] * n2[q] + w[3] * n3[q];
             }
-            for c in 0..captures {
-                let q = CAPTURE + c;
-                let (low, high) = (&mut lowest[c], &mut highest[c]);
-                for v in [n0[q], n1[q], n2[q], n3[q]] {
-                    // Node values are finite (is_well_formed): plain comparisons, no NaN rules.
-                    if v < *low {
-                        *low = v;
-                    }
-                    if v > *high {
-                        *high = v;
-                    }
-                }
-            }
         }
+        let origin = (ti[0] * self.velocity_nodes + ui[0]) * captures * 2;
+        let ranges = &self.stencil_ranges[origin..origin + 2 * captures];
         // Capture fractions were interpolated in ln(f + floor), held within their nodes' range;
         // across a cut-off to zero, in f (held within its nodes' range too).
         let fractions = &mut out[CAPTURE..width];
-        for (c, ((value, &low), &high)) in
-            fractions.iter_mut().zip(&lowest).zip(&highest).enumerate()
-        {
+        for (c, (value, range)) in fractions.iter_mut().zip(ranges.chunks_exact(2)).enumerate() {
+            let (low, high) = (range[0], range[1]);
             if high - low > WIDE_LN_SPREAD {
                 *value = self.interpolate_fraction(c, ti, tw, ui, uw).min(1.0);
                 continue;
