@@ -35,7 +35,8 @@ dust_concentration = 0: lost(t) = recovered_energy_clean(t) - recovered_energy(t
 Writes into --out (default out/), <name> = plant_day for one day, plant_<N>d otherwise:
   <name>.csv  time_h, gas_velocity_m_s, gas_temperature_C, dust_mg_m3, cleaning,
               recovered_heat_kW, recovered_heat_clean_kW, deposited_mass_kg,
-              deposited_mass_center_kg, blocked_fraction, pressure_drop_Pa,
+              deposited_mass_center_kg, deposited_mass_front_row_kg, blocked_fraction,
+              pressure_drop_Pa,
               recovered_energy_kWh, recovered_energy_clean_kWh, energy_lost_kWh
   <name>.png  inputs, recovered heat (fouled and clean), deposit, energy lost over time;
               for more than 3 days per day: energy recovered (fouled, clean), the day's peak
@@ -91,12 +92,12 @@ FRESH_AIR = {"cold_air_temperature": 293.15, "cold_air_velocity": 3.0}
 SCENES = {"dirty": {"gravity_settling": True}, "default": {}}
 RECORDED = [
     "recovered_heat", "recovered_energy", "deposited_mass", "deposited_mass_center",
-    "blocked_fraction", "pressure_drop",
+    "deposited_mass_front_row", "blocked_fraction", "pressure_drop",
 ]
 COLUMNS = [
     "time_h", "gas_velocity_m_s", "gas_temperature_C", "dust_mg_m3", "cleaning",
     "recovered_heat_kW", "recovered_heat_clean_kW", "deposited_mass_kg", "deposited_mass_center_kg",
-    "blocked_fraction", "pressure_drop_Pa", "recovered_energy_kWh", "recovered_energy_clean_kWh",
+    "deposited_mass_front_row_kg", "blocked_fraction", "pressure_drop_Pa", "recovered_energy_kWh", "recovered_energy_clean_kWh",
     "energy_lost_kWh",
 ]
 
@@ -183,6 +184,7 @@ def scenario(fmu: Path, days=1, step=60.0, clean_every=1, scene="dirty", fidelit
         "recovered_heat_clean_kW": clean["recovered_heat"] * 1e-3,
         "deposited_mass_kg": fouled["deposited_mass"],
         "deposited_mass_center_kg": fouled["deposited_mass_center"],
+        "deposited_mass_front_row_kg": fouled["deposited_mass_front_row"],
         "blocked_fraction": fouled["blocked_fraction"],
         "pressure_drop_Pa": fouled["pressure_drop"],
         "recovered_energy_kWh": fouled["recovered_energy"] / 3.6e6,
@@ -290,6 +292,17 @@ def plot_daily(path: Path, table: dict, title: str) -> None:
     plt.close(fig)
 
 
+def front_row_share(table: dict) -> dict:
+    """The front row's share of the deposit: just before the first cleaning (or at the end) and
+    averaged over the samples with a deposit."""
+    h, m, front = table["time_h"], table["deposited_mass_kg"], table["deposited_mass_front_row_kg"]
+    clean_at = table["clean_at_h"]
+    before = np.searchsorted(h, clean_at[0]) - 1 if len(clean_at) else len(h) - 1
+    fouled = m > 0.0
+    return {"before_cleaning": front[before] / m[before],
+            "mean": float(np.mean(front[fouled] / m[fouled])) if fouled.any() else 0.0}
+
+
 def summary(table: dict) -> list:
     """Printed lines: energies, deposit before each cleaning, heat deficit before and after."""
     h = table["time_h"]
@@ -302,6 +315,10 @@ def summary(table: dict) -> list:
         f"{table['deposited_mass_kg'].max():.3f} kg, peak blocked fraction "
         f"{table['blocked_fraction'].max():.3f} (largest over zones and rows)",
     ]
+    share = front_row_share(table)
+    lines.append(f"front row's share of the deposit: {share['before_cleaning']:.4f} before the first "
+                 f"cleaning, {share['mean']:.4f} on average; mean blocked fraction "
+                 f"{np.mean(table['blocked_fraction']):.4f}")
     for c in table["clean_at_h"][:3]:
         before = np.searchsorted(h, c) - 1
         after = np.searchsorted(h, c + 1e-9) + 0

@@ -112,3 +112,16 @@ def test_the_docs_rows_of_this_day_are_current(day):
     assert doc_tables.table_row("plant-runs", plant_day.DOC, label) == \
         plant_day.markdown_run(day, label), "docs/plant.md is stale: run `.venv/bin/fhx plant --docs`"
     assert doc_tables.block("plant-day-hours", plant_day.DOC) == plant_day.markdown_hours(day)
+
+
+def test_level_0_follows_level_1_row_by_row_over_the_dirty_day(fmu_path, day):
+    """Settling fills the first rows: level 0, which stores every row, gives the front row's
+    share of the deposit and the blocked fraction of level 1 (issue 9: within 10 %), and the
+    recovered energy within 5e-4 (`fhx plant --fidelity N` prints these figures)."""
+    zonal = plant_day.scenario(fmu_path, days=1, step=60.0, clean_every=1, scene="dirty", fidelity=1)
+    lumped_share, zonal_share = plant_day.front_row_share(day), plant_day.front_row_share(zonal)
+    for key in ("before_cleaning", "mean"):
+        assert lumped_share[key] == pytest.approx(zonal_share[key], rel=0.10), key
+    assert 0.25 < lumped_share["before_cleaning"] < 0.9, "settling puts more than its share up front"
+    assert np.mean(day["blocked_fraction"]) == pytest.approx(np.mean(zonal["blocked_fraction"]), rel=0.10)
+    assert day["recovered_energy_kWh"][-1] == pytest.approx(zonal["recovered_energy_kWh"][-1], rel=5e-4)
