@@ -64,8 +64,8 @@
   <TypeDefinitions>
     <SimpleType name="FidelityLevel" description="Fidelity level of the deposit model">
       <Enumeration>
-        <Item name="lumped" value="0" description="the whole size distribution tabulated at initialization, front row and rows behind (plant runs and deposits)"/>
-        <Item name="zonal" value="1" description="size classes, angular bands, rows resolved (design studies)"/>
+        <Item name="lumped" value="0" description="the whole size distribution tabulated at initialization, every row (plant runs and deposits)"/>
+        <Item name="zonal" value="1" description="size classes, angular bands, every row (design studies)"/>
         <Item name="resolved" value="2" description="2-D particle trajectories around the pipe (reference)"/>
       </Enumeration>
     </SimpleType>
@@ -172,7 +172,7 @@
     <ScalarVariable name="blocked_fraction" valueReference="117" description="Largest fraction of a fin gap closed by the deposit, over all zones and rows (1 = a passage is blocked)" causality="output" variability="continuous">
       <Real min="0" max="1"/>
     </ScalarVariable>
-    <ScalarVariable name="deposited_mass_front_row" valueReference="118" description="Deposit on the front (first) tube row (at fidelity 0 the rows behind it share one mean deposit)" causality="output" variability="continuous">
+    <ScalarVariable name="deposited_mass_front_row" valueReference="118" description="Deposit on the front (first) tube row" causality="output" variability="continuous">
       <Real unit="kg" displayUnit="g" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="latent_heat" valueReference="119" description="Latent part of recovered_heat from condensing exhaust vapour (condensation switch)" causality="output" variability="continuous">
@@ -223,7 +223,7 @@
     <ScalarVariable name="dust_removed_mass" valueReference="133" description="Deposit taken away since the start time by wall shear (deposit_removal) and by cleaning; dust_entered_mass = deposited_mass + dust_removed_mass + dust_outlet_mass" causality="output" variability="continuous">
       <Real unit="kg" displayUnit="g" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="fidelity" valueReference="200" description="Fidelity level (docs/fidelity.md): 0 lumped (the zonal physics of the whole size distribution tabulated at initialization; front row and the rows behind it), 1 zonal (size_bins classes, every row), 2 resolved (particle trajectories)" causality="parameter" variability="fixed">
+    <ScalarVariable name="fidelity" valueReference="200" description="Fidelity level (docs/fidelity.md): 0 lumped (the zonal physics of the whole size distribution tabulated at initialization; every row), 1 zonal (size_bins classes, every row), 2 resolved (particle trajectories)" causality="parameter" variability="fixed">
       <Enumeration declaredType="FidelityLevel" min="0" max="2" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="fin_type" valueReference="201" description="Fin type: 1 rectangular plate fin, 2 H fin (slot through the centre)" causality="parameter" variability="fixed">

@@ -79,12 +79,12 @@ pub static FIDELITY_LEVEL: Enumeration = Enumeration {
         item(
             "lumped",
             0,
-            "the whole size distribution tabulated at initialization, front row and rows behind (plant runs and deposits)",
+            "the whole size distribution tabulated at initialization, every row (plant runs and deposits)",
         ),
         item(
             "zonal",
             1,
-            "size classes, angular bands, rows resolved (design studies)",
+            "size classes, angular bands, every row (design studies)",
         ),
         item(
             "resolved",
@@ -556,7 +556,7 @@ pub static VARIABLES: &[Variable] = &[
         "Largest fraction of a fin gap closed by the deposit, over all zones and rows (1 = a passage is blocked)"),
     output!(118, "deposited_mass_front_row", deposited_mass_front_row, Some("kg") => "g", min Some(0.0), max None,
         StepOnly,
-        "Deposit on the front (first) tube row (at fidelity 0 the rows behind it share one mean deposit)"),
+        "Deposit on the front (first) tube row"),
     output!(119, "latent_heat", latent_heat, Some("W") => "kW", min Some(0.0), max None,
         Direct(HEAT),
         "Latent part of recovered_heat from condensing exhaust vapour (condensation switch)"),
@@ -598,7 +598,7 @@ pub static VARIABLES: &[Variable] = &[
         "Deposit taken away since the start time by wall shear (deposit_removal) and by cleaning; dust_entered_mass = deposited_mass + dust_removed_mass + dust_outlet_mass"),
     // ---- integer parameters -------------------------------------------------------------------
     integer!(200, "fidelity", params.fidelity, enum FIDELITY_LEVEL, start 0, min 0, max 2,
-        "Fidelity level (docs/fidelity.md): 0 lumped (the zonal physics of the whole size distribution tabulated at initialization; front row and the rows behind it), 1 zonal (size_bins classes, every row), 2 resolved (particle trajectories)"),
+        "Fidelity level (docs/fidelity.md): 0 lumped (the zonal physics of the whole size distribution tabulated at initialization; every row), 1 zonal (size_bins classes, every row), 2 resolved (particle trajectories)"),
     integer!(201, "fin_type", params.fin_type, enum FIN_TYPE, start 1, min 1, max 2,
         "Fin type: 1 rectangular plate fin, 2 H fin (slot through the centre)"),
     integer!(202, "tube_rows", params.tube_rows, start 4, min 1, max 20,

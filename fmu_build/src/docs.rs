@@ -104,7 +104,7 @@ pub const FIDELITY_LEVELS: &[(u8, &str, &str, &str, &str, &str)] = &[
         "the whole size distribution: level 1's physics at 16 Gauss–Legendre sizes, tabulated at \
          initialization over the exhaust face velocity and temperature and interpolated during steps",
         "ballistic map on the pipe front, 2-point Gauss over the sticking window",
-        "the front row and the rows behind it (one mean deposit), counterflow in closed form",
+        "every row, dust depleted row by row per size, unequal rows in counterflow in closed form",
         "plant runs and deposits, fastest (default; within 2 % of level 2 in deposit)",
     ),
     (
