@@ -357,8 +357,14 @@ macro_rules! switch {
 /// A Real output row (no setter, no start), with the bounds it is guaranteed to stay within and
 /// its [`Dependence`] on the inputs.
 macro_rules! output {
-    // An output the model computes when it is read (see the method's doc).
-    ($vr:expr, $name:literal, method $method:ident, $unit:expr $(=> $display:literal)?, min $min:expr,
+    ($vr:tt, $name:literal, method $method:ident, $($rest:tt)+) => {
+        // An output the model computes when it is read (see the method's doc).
+        output!(@get |m| m.$method(), $vr, $name, $($rest)+)
+    };
+    ($vr:tt, $name:literal, $($field:ident).+, $($rest:tt)+) => {
+        output!(@get |m| m.outputs.$($field).+, $vr, $name, $($rest)+)
+    };
+    (@get $get:expr, $vr:expr, $name:literal, $unit:expr $(=> $display:literal)?, min $min:expr,
      max $max:expr, $dependence:expr, $desc:literal) => {
         Variable {
             name: $name,
@@ -371,28 +377,7 @@ macro_rules! output {
             max: $max,
             description: $desc,
             access: Access::Real {
-                get: |m| m.$method(),
-                set: None,
-            },
-            display: optional!($($display)?),
-            enumeration: None,
-            dependence: Some($dependence),
-        }
-    };
-    ($vr:expr, $name:literal, $($field:ident).+, $unit:expr $(=> $display:literal)?, min $min:expr, max $max:expr,
-     $dependence:expr, $desc:literal) => {
-        Variable {
-            name: $name,
-            value_reference: $vr,
-            causality: Causality::Output,
-            variability: Variability::Continuous,
-            unit: $unit,
-            start: None,
-            min: $min,
-            max: $max,
-            description: $desc,
-            access: Access::Real {
-                get: |m| m.outputs.$($field).+,
+                get: $get,
                 set: None,
             },
             display: optional!($($display)?),
