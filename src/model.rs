@@ -629,14 +629,18 @@ impl Model {
         let zones = start.len();
         let mut end = [0.0; MAX_ZONES];
         let whole = kern_seaton_factors(op.removal_rate, h);
+        // Zone z's deposit and capture after `dt` with the factors of (k, dt).
+        let advance = |z: usize, dt, factors| {
+            let (rate, k) = (op.deposition_rate[z], op.removal_rate);
+            capped_kern_seaton_step(start[z], rate, k, dt, factors, exchanger.zone_capacity[z])
+        };
         let mut captured = 0.0;
         // Whether every zone follows the shared Kern–Seaton shape over the whole step (none
         // reaches its blocked capacity during it): then the deposit moves along a straight line.
         let mut on_one_line = true;
         for z in 0..zones {
+            let (mass, caught) = advance(z, h, whole);
             let capacity = exchanger.zone_capacity[z];
-            let (rate, k) = (op.deposition_rate[z], op.removal_rate);
-            let (mass, caught) = capped_kern_seaton_step(start[z], rate, k, h, whole, capacity);
             on_one_line &= !(start[z] < capacity && mass >= capacity);
             end[z] = mass;
             captured += caught;
@@ -655,10 +659,8 @@ impl Model {
             // Simpson's rule on the exact (capped) trajectory.
             let half = kern_seaton_factors(op.removal_rate, 0.5 * h);
             let mut middle = [0.0; MAX_ZONES];
-            for z in 0..zones {
-                let (rate, k) = (op.deposition_rate[z], op.removal_rate);
-                let capacity = exchanger.zone_capacity[z];
-                middle[z] = capped_kern_seaton_step(start[z], rate, k, 0.5 * h, half, capacity).0;
+            for (z, mass) in middle[..zones].iter_mut().enumerate() {
+                *mass = advance(z, 0.5 * h, half).0;
             }
             h / 6.0
                 * (start_heat_rate

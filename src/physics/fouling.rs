@@ -560,14 +560,7 @@ impl FoulingExchanger {
             out[STICKING] += w * center.sticking;
             out[EFFICIENCY] += w * center.efficiency;
             out[IMPACT_SPEED] += w * center.impact_speed;
-            let per_row = caught[CENTER] + caught[EDGE];
-            let mut reaching = w;
-            for row in out[CAPTURE..CAPTURE + rows * ZONES].chunks_exact_mut(ZONES) {
-                for (fraction, &zone) in row.iter_mut().zip(&caught) {
-                    *fraction += reaching * zone;
-                }
-                reaching *= 1.0 - per_row;
-            }
+            add_row_by_row(&mut out[CAPTURE..CAPTURE + rows * ZONES], w, &caught);
         }
     }
 
@@ -631,7 +624,6 @@ impl FoulingExchanger {
             _ => self.cold_side(c),
         };
         let u = c.gas_velocity;
-        let rows = geo.rows;
 
         let face_area = self.evaporator.constants.face_area;
         let dust_flow = c.dust_concentration * u * face_area;
@@ -653,14 +645,8 @@ impl FoulingExchanger {
                 sticking += class.mass_fraction * center.sticking;
                 efficiency += class.mass_fraction * center.efficiency;
                 impact_velocity += class.mass_fraction * center.impact_speed;
-                let per_row = caught[CENTER] + caught[EDGE];
-                let mut passing = dust_flow * class.mass_fraction;
-                for row in 0..rows {
-                    for z in 0..ZONES {
-                        deposition_rate[row * ZONES + z] += passing * caught[z];
-                    }
-                    passing *= 1.0 - per_row;
-                }
+                let passing = dust_flow * class.mass_fraction;
+                add_row_by_row(&mut deposition_rate[..zones], passing, &caught);
             }
         }
 
@@ -924,6 +910,20 @@ pub const MAX_ROWS: usize = 20;
 pub const MAX_ZONES: usize = MAX_ROWS * ZONES;
 // Level 0's table holds a capture fraction per stored zone.
 const _: () = assert!(MAX_ZONES <= MAX_CAPTURES);
+
+/// Adds to `per_zone` (one entry per zone of every row, row by row) what each zone catches of a
+/// class whose dust `reaching` (kg/s, or a fraction) meets the front row, each row taking the
+/// fractions `caught` ([`row_capture`]) of what reaches it and passing the rest on: rows in
+/// series, so no row catches more than reaches it (docs/physics.md §6).
+fn add_row_by_row(per_zone: &mut [f64], mut reaching: f64, caught: &[f64; ZONES]) {
+    let per_row = caught[CENTER] + caught[EDGE];
+    for row in per_zone.chunks_exact_mut(ZONES) {
+        for (zone, &fraction) in row.iter_mut().zip(caught) {
+            *zone += reaching * fraction;
+        }
+        reaching *= 1.0 - per_row;
+    }
+}
 
 /// Clean film coefficient of one side at face velocity `velocity` (m/s), W/(m²·K) (docs/physics.md §8).
 fn side_film_coefficient(
