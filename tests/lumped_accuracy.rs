@@ -3,6 +3,7 @@
 //! (`benches/speed_accuracy.rs`) measures the full scenarios against the finest level 2; these
 //! tests pin the accuracy at a cost of a few seconds (two level-2 models, built once).
 
+use fouling_heat_exchanger::physics::fouling::ZONES;
 use fouling_heat_exchanger::physics::gas::GasProperties;
 use fouling_heat_exchanger::physics::lumped::CAPTURE;
 use fouling_heat_exchanger::Model;
@@ -41,7 +42,11 @@ fn worst_table_error(configure: impl FnOnce(&mut Model)) -> (f64, f64, f64, Opti
                 }
             };
             check(total, tabulated.iter().sum(), None);
-            for (row, (d, x)) in direct.chunks(2).zip(tabulated.chunks(2)).enumerate() {
+            for (row, (d, x)) in direct
+                .chunks(ZONES)
+                .zip(tabulated.chunks(ZONES))
+                .enumerate()
+            {
                 check(d.iter().sum(), x.iter().sum(), Some(row));
             }
         }
@@ -57,7 +62,6 @@ fn the_table_matches_direct_evaluation_between_its_nodes() {
                 m.params.fin_type = fin_type;
                 m.params.gravity_settling = settling;
             });
-            // Measured ≤ 0.4 %.
             // Measured ≤ 0.14 % (total and every row, as fractions of the total capture).
             eprintln!("fin {fin_type}, settling {settling}: {worst:?}");
             assert!(

@@ -97,8 +97,8 @@ RECORDED = [
 COLUMNS = [
     "time_h", "gas_velocity_m_s", "gas_temperature_C", "dust_mg_m3", "cleaning",
     "recovered_heat_kW", "recovered_heat_clean_kW", "deposited_mass_kg", "deposited_mass_center_kg",
-    "deposited_mass_front_row_kg", "blocked_fraction", "pressure_drop_Pa", "recovered_energy_kWh", "recovered_energy_clean_kWh",
-    "energy_lost_kWh",
+    "deposited_mass_front_row_kg", "blocked_fraction", "pressure_drop_Pa", "recovered_energy_kWh",
+    "recovered_energy_clean_kWh", "energy_lost_kWh",
 ]
 
 
