@@ -93,6 +93,46 @@ pub struct Inputs {
     pub cold_air_inlet_mass_flow: f64,
 }
 
+impl Inputs {
+    /// Whether every input is bit for bit the same as in `other` (-0.0 and 0.0 differ): the key
+    /// under which a step reuses the flows its predecessor checked.
+    pub fn is_identical_to(&self, other: &Inputs) -> bool {
+        // Destructured, so that a new input cannot be left out of the key.
+        let bits = |i: &Inputs| {
+            let Inputs {
+                gas_velocity,
+                gas_temperature,
+                cold_air_temperature,
+                cold_air_velocity,
+                dust_concentration,
+                gas_humidity_ratio,
+                cleaning,
+                gas_inlet_volume_flow,
+                gas_inlet_mass_flow,
+                cold_air_inlet_volume_flow,
+                cold_air_inlet_mass_flow,
+            } = *i;
+            (
+                [
+                    gas_velocity,
+                    gas_temperature,
+                    cold_air_temperature,
+                    cold_air_velocity,
+                    dust_concentration,
+                    gas_humidity_ratio,
+                    gas_inlet_volume_flow,
+                    gas_inlet_mass_flow,
+                    cold_air_inlet_volume_flow,
+                    cold_air_inlet_mass_flow,
+                ]
+                .map(f64::to_bits),
+                cleaning,
+            )
+        };
+        bits(self) == bits(other)
+    }
+}
+
 /// The stream outputs a system model connects (docs/system.md).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct StreamOutputs {
@@ -253,10 +293,15 @@ pub struct Model {
 /// holds.
 #[derive(Clone, Debug)]
 struct CachedPoint {
+    /// The inputs a step checked (flows valid, face velocities in range) when it made or used
+    /// this point, with the flows they gave; `None` for a point only a refresh made.
+    checked: Option<(Inputs, (StreamFlow, StreamFlow))>,
     conditions: Conditions,
     op: OperatingPoint,
     /// W
     heat_rate: Option<f64>,
+    /// The Kern–Seaton factors of `op`'s removal rate over the last step's size (s, as bits).
+    step_factors: Option<(u64, (f64, f64))>,
 }
 
 /// A [`CachedPoint`] or none. Equal to any other: it is a pure function of the model's state,
@@ -266,6 +311,20 @@ struct CachedPoint {
 struct StepCache(Option<Box<CachedPoint>>);
 
 impl StepCache {
+    /// The cached point if a step checked it at inputs bit for bit `inputs`, with their flows;
+    /// otherwise the cache is left as it is.
+    fn take_checked(
+        &mut self,
+        inputs: &Inputs,
+    ) -> Option<(Box<CachedPoint>, (StreamFlow, StreamFlow))> {
+        let (checked, flows) = self.0.as_ref()?.checked.as_ref()?;
+        if !checked.is_identical_to(inputs) {
+            return None;
+        }
+        let flows = *flows;
+        self.0.take().map(|point| (point, flows))
+    }
+
     /// The point of `conditions`: the cached one if its conditions are bit for bit these (with
     /// its heat rate), else computed afresh into the same box, reusing the cold-air side when
     /// that is unchanged (heat rate unknown).
@@ -279,16 +338,20 @@ impl StepCache {
             Some(mut point) => {
                 let op = exchanger.operating_point_after(&conditions, Some(&point.op));
                 *point = CachedPoint {
+                    checked: None,
                     conditions,
                     op,
                     heat_rate: None,
+                    step_factors: None,
                 };
                 point
             }
             None => Box::new(CachedPoint {
+                checked: None,
                 conditions,
                 op: exchanger.operating_point(&conditions),
                 heat_rate: None,
+                step_factors: None,
             }),
         }
     }
@@ -606,8 +669,19 @@ impl Model {
         if self.plan.is_none() {
             return Err(ModelError::NotInitialized);
         }
-        let flows = self.stream_flows()?;
-        self.check_face_velocities(&flows)?;
+        // Held inputs (set again every step, as hosts do) keep the flows the last step checked.
+        let (mut point, flows) = match self.cache.take_checked(&self.inputs) {
+            Some(reused) => reused,
+            None => {
+                let flows = self.stream_flows()?;
+                self.check_face_velocities(&flows)?;
+                let exchanger = self.plan.as_ref().ok_or(ModelError::NotInitialized)?;
+                (
+                    self.cache.take_for(exchanger, self.conditions_with(&flows)),
+                    flows,
+                )
+            }
+        };
         let exchanger = self.plan.as_ref().ok_or(ModelError::NotInitialized)?;
         let cleaned: f64 = if self.inputs.cleaning {
             self.zone_mass.iter().sum()
@@ -618,7 +692,6 @@ impl Model {
             self.zone_mass.fill(0.0);
             self.blocked_reported.fill(false);
         }
-        let mut point = self.cache.take_for(exchanger, self.conditions_with(&flows));
         let start = &self.zone_mass;
         let start_heat_rate = match point.heat_rate {
             // The deposit is the one the cached heat rate was computed at, unless just cleaned.
@@ -628,7 +701,10 @@ impl Model {
         let op = &point.op;
         let zones = start.len();
         let mut end = [0.0; MAX_ZONES];
-        let whole = kern_seaton_factors(op.removal_rate, h);
+        let whole = match point.step_factors {
+            Some((bits, factors)) if bits == h.to_bits() => factors,
+            _ => kern_seaton_factors(op.removal_rate, h),
+        };
         // Zone z's deposit and capture after `dt` with the factors of (k, dt).
         let advance = |z: usize, dt, factors| {
             let (rate, k) = (op.deposition_rate[z], op.removal_rate);
@@ -688,6 +764,8 @@ impl Model {
         self.write_outputs(&point, &final_state, &flows);
         self.outputs_stale = false;
         point.heat_rate = Some(end_heat_rate);
+        point.step_factors = Some((h.to_bits(), whole));
+        point.checked = Some((self.inputs.clone(), flows));
         self.cache.0 = Some(point);
         Ok(warning)
     }
@@ -1003,6 +1081,43 @@ mod tests {
             model.plan.as_ref().unwrap(),
             copy.plan.as_ref().unwrap()
         ));
+    }
+
+    #[test]
+    fn held_inputs_reuse_only_flows_a_step_checked() {
+        let mut m = Model::new();
+        m.params.gas_flow_input = 4; // mass flow
+        m.inputs.gas_inlet_mass_flow = 1.0;
+        m.initialize(0.0).unwrap();
+        m.step(60.0).unwrap();
+        assert!(m.cache.0.as_ref().is_some_and(|p| p.checked.is_some()));
+        // A mass flow whose face velocity is out of range: a refresh computes (and caches) a
+        // point, unchecked; the step that follows still refuses it, and leaves the model as it was.
+        m.inputs.gas_inlet_mass_flow = 1e3;
+        m.mark_inputs_changed();
+        m.refresh_outputs();
+        assert!(m.cache.0.as_ref().is_some_and(|p| p.checked.is_none()));
+        let before = bits(&m);
+        assert!(matches!(m.step(60.0), Err(ModelError::InputOutOfRange(_))));
+        assert_eq!(bits(&m), before);
+        // Back in range, held: the second step reuses the checked flows and gives the bits of a
+        // model that computes them afresh.
+        m.inputs.gas_inlet_mass_flow = 1.5;
+        m.mark_inputs_changed();
+        m.step(60.0).unwrap();
+        let mut fresh = m.clone();
+        fresh.cache = StepCache::default();
+        m.step(60.0).unwrap();
+        fresh.step(60.0).unwrap();
+        assert_eq!(bits(&m), bits(&fresh));
+        // An input the flows do not read changes the key too (-0.0 and 0.0 differ).
+        let (a, mut b) = (m.inputs.clone(), m.inputs.clone());
+        assert!(a.is_identical_to(&b));
+        b.gas_velocity = -b.gas_velocity;
+        assert!(!a.is_identical_to(&b));
+        let mut c = a.clone();
+        c.cleaning = !c.cleaning;
+        assert!(!a.is_identical_to(&c));
     }
 
     #[test]

@@ -19,7 +19,9 @@
 //! - energy balance: Q = C_c (T_c,out − T_c,in) and Q = C_h (T_g,in − T_g,out) to 1e-9 relative.
 
 use approx::assert_relative_eq;
-use fouling_heat_exchanger::physics::exchanger::{pressure_drop, BankConstants};
+use fouling_heat_exchanger::physics::exchanger::{
+    pressure_drop, pressure_drop_coefficient, BankConstants,
+};
 use fouling_heat_exchanger::physics::gas::GasProperties;
 use fouling_heat_exchanger::variables::{self, Access, Causality, VARIABLES};
 use fouling_heat_exchanger::{Model, ModelError, ModelWarning};
@@ -774,12 +776,15 @@ fn run_until_blocked(m: &mut Model, n: usize, h: f64, context: &str) -> Vec<Mode
     let geo = design.evaporator;
     let gas = GasProperties::of_air(m.inputs.gas_temperature, m.params.ambient_pressure);
     // The pressure drop with the gap closed to the 1 % floor of free_area_ratio: its ceiling.
-    let ceiling = pressure_drop(
+    let coefficient = pressure_drop_coefficient(
         &geo,
         BankConstants::of(&geo).friction_pitch_factor,
-        m.inputs.gas_velocity / geo.free_area_ratio(f64::INFINITY),
         gas.density,
         gas.viscosity,
+    );
+    let ceiling = pressure_drop(
+        coefficient,
+        m.inputs.gas_velocity / geo.free_area_ratio(f64::INFINITY),
     );
     let half_gap = 0.5 * geo.fin_gap();
     let mut warnings = Vec::new();

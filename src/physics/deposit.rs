@@ -137,8 +137,11 @@ pub fn wall_shear_stress(density: f64, velocity: f64, viscosity: f64, fin_depth:
     if velocity <= 0.0 {
         return 0.0;
     }
-    // ½ ρ u² · 1.328 (ρ u L/μ)^{−1/2} written as one power of u, finite for any u ≥ 0.
-    0.5 * 1.328 * density * velocity.powf(1.5) * (viscosity / (density * fin_depth)).sqrt()
+    // ½ ρ u² · 1.328 (ρ u L/μ)^{−1/2} written as u^{3/2} = u √u, finite for any u ≥ 0.
+    0.5 * 1.328
+        * density
+        * (velocity * velocity.sqrt())
+        * (viscosity / (density * fin_depth)).sqrt()
 }
 
 #[cfg(test)]

@@ -180,7 +180,10 @@ pub fn fin_efficiency(
     if x < 1e-8 {
         1.0
     } else {
-        x.tanh() / x
+        // tanh x = −e/(2 + e) with e = e^{−2x} − 1: one expm1, accurate to a few ulp at every x
+        // (the library's tanh computes the same expm1 and more).
+        let e = (-2.0 * x).exp_m1();
+        -e / ((2.0 + e) * x)
     }
 }
 
@@ -204,13 +207,50 @@ pub fn row_effectiveness(
     cold_capacity: f64,
     row_resistance: f64,
 ) -> f64 {
-    let c_min = hot_capacity.min(cold_capacity);
-    if c_min <= 0.0 || evaporator_effectiveness <= 0.0 || condenser_effectiveness <= 0.0 {
-        return 0.0;
+    RowCoupling::new(
+        condenser_effectiveness,
+        hot_capacity,
+        cold_capacity,
+        row_resistance,
+    )
+    .effectiveness(evaporator_effectiveness)
+}
+
+/// [`row_effectiveness`] split into what one operating point fixes for every row and what each
+/// row's evaporator effectiveness adds: ε₀ = [a/ε_e + b]⁻¹ with a = C_min/C_h and
+/// b = C_min/(ε_c C_c) + C_min R_hp (docs/physics.md §8), `None` when either stream does not flow.
+#[derive(Clone, Copy, Debug)]
+pub struct RowCoupling(Option<(f64, f64)>);
+
+impl RowCoupling {
+    /// The coupling of rows with condenser effectiveness `condenser_effectiveness`, capacity rates
+    /// `hot_capacity` and `cold_capacity` (W/K) and `row_resistance` (K/W).
+    pub fn new(
+        condenser_effectiveness: f64,
+        hot_capacity: f64,
+        cold_capacity: f64,
+        row_resistance: f64,
+    ) -> Self {
+        let c_min = hot_capacity.min(cold_capacity);
+        if c_min <= 0.0 || condenser_effectiveness <= 0.0 {
+            return RowCoupling(None);
+        }
+        RowCoupling(Some((
+            c_min / hot_capacity,
+            c_min / (condenser_effectiveness * cold_capacity) + c_min * row_resistance,
+        )))
     }
-    1.0 / (c_min / (evaporator_effectiveness * hot_capacity)
-        + c_min / (condenser_effectiveness * cold_capacity)
-        + c_min * row_resistance)
+
+    /// ε₀ of a row whose evaporator effectiveness is `evaporator_effectiveness` (0 if it is not
+    /// positive).
+    pub fn effectiveness(&self, evaporator_effectiveness: f64) -> f64 {
+        match self.0 {
+            Some((hot_share, fixed)) if evaporator_effectiveness > 0.0 => {
+                1.0 / (hot_share / evaporator_effectiveness + fixed)
+            }
+            _ => 0.0,
+        }
+    }
 }
 
 /// Effectiveness of `rows` identical rows in counterflow (docs/physics.md §8):
@@ -302,22 +342,32 @@ pub fn heat_balance(
 
 /// Gas-side pressure drop of the bank (docs/physics.md §8), Robinson–Briggs friction factor
 /// f = 18.93 Re_D^{−0.316} (S_T/D)^{−0.927} (S_T/S_L)^{0.515} with S_T = S_L = W, per row
-/// Δp = f ½ ρ V_max²; `friction_pitch_factor` 18.93 (S_T/D)^{−0.927} from [`BankConstants`].
-/// `max_velocity` m/s; returns Pa.
-pub fn pressure_drop(
-    geometry: &BankGeometry,
-    friction_pitch_factor: f64,
-    max_velocity: f64,
-    density: f64,
-    viscosity: f64,
-) -> f64 {
+/// Δp = f ½ ρ V_max², written as `friction_coefficient` · V_max^{1.684} (finite as V → 0, also
+/// subnormal). `friction_coefficient` from [`pressure_drop_coefficient`]; `max_velocity` m/s;
+/// returns Pa.
+pub fn pressure_drop(friction_coefficient: f64, max_velocity: f64) -> f64 {
     if max_velocity <= 0.0 {
         return 0.0;
     }
-    // f ½ ρ V² with f ∝ Re^{−0.316} written as one power of V (finite as V → 0, also subnormal).
+    friction_coefficient * max_velocity.powf(2.0 - 0.316)
+}
+
+/// The velocity-free factor of [`pressure_drop`], rows · f/Re_D^{−0.316} · (ρD/μ)^{−0.316} · ½ρ,
+/// Pa/(m/s)^{1.684}: `friction_pitch_factor` 18.93 (S_T/D)^{−0.927} from [`BankConstants`],
+/// `density` kg/m³, `viscosity` Pa·s. A function of the gas alone, so an operating point
+/// computes it once for every deposit (docs/physics.md §8).
+pub fn pressure_drop_coefficient(
+    geometry: &BankGeometry,
+    friction_pitch_factor: f64,
+    density: f64,
+    viscosity: f64,
+) -> f64 {
     let reynolds_per_velocity = density * geometry.tube_diameter / viscosity;
-    let friction_per_velocity = friction_pitch_factor * reynolds_per_velocity.powf(-0.316);
-    geometry.rows as f64 * friction_per_velocity * 0.5 * density * max_velocity.powf(2.0 - 0.316)
+    geometry.rows as f64
+        * friction_pitch_factor
+        * reynolds_per_velocity.powf(-0.316)
+        * 0.5
+        * density
 }
 
 /// The default rig's evaporator bank (the variable table's start values), for unit tests.
@@ -423,8 +473,9 @@ mod tests {
     fn pressure_drop_is_finite_down_to_subnormal_velocities() {
         let g = test_bank(FinType::Rectangular);
         let k = BankConstants::of(&g).friction_pitch_factor;
+        let coefficient = pressure_drop_coefficient(&g, k, 1.0, 2e-5);
         for v in [5e-324, 1e-300, 1e-6, 3.0] {
-            let dp = pressure_drop(&g, k, v, 1.0, 2e-5);
+            let dp = pressure_drop(coefficient, v);
             assert!(dp.is_finite() && dp >= 0.0, "{v}: {dp}");
         }
         let direct = {
@@ -432,10 +483,27 @@ mod tests {
             g.rows as f64 * k * re.powf(-0.316) * 0.5 * 5.9 * 5.9
         };
         assert_relative_eq!(
-            pressure_drop(&g, k, 5.9, 1.0, 2e-5),
+            pressure_drop(coefficient, 5.9),
             direct,
             max_relative = 1e-12
         );
+    }
+
+    #[test]
+    fn row_coupling_is_the_row_effectiveness_closed_form() {
+        let (c_h, c_c, r): (f64, f64, f64) = (1200.0, 900.0, 2e-4);
+        for (e_e, e_c) in [(0.3, 0.5), (0.9, 0.2), (1e-9, 0.7), (1.0, 1.0)] {
+            let c_min = c_h.min(c_c);
+            let direct = 1.0 / (c_min / (e_e * c_h) + c_min / (e_c * c_c) + c_min * r);
+            assert_relative_eq!(
+                row_effectiveness(e_e, e_c, c_h, c_c, r),
+                direct,
+                max_relative = 1e-14
+            );
+        }
+        assert_eq!(row_effectiveness(0.0, 0.5, c_h, c_c, r), 0.0);
+        assert_eq!(row_effectiveness(0.5, 0.0, c_h, c_c, r), 0.0);
+        assert_eq!(row_effectiveness(0.5, 0.5, 0.0, c_c, r), 0.0);
     }
 
     #[test]
@@ -446,5 +514,15 @@ mod tests {
         let eta = fin_efficiency(k, g.fin_thickness, 50.0, 45.0);
         assert!(eta > 0.6 && eta < 1.0, "{eta}");
         assert!(fin_efficiency(k, g.fin_thickness, 100.0, 45.0) < eta);
+        // The one-expm1 tanh against the library's, from the small-argument end to saturation.
+        for film in [1e-9, 1e-4, 0.1, 5.0, 50.0, 500.0, 5e4, 1e8] {
+            let m = (2.0 * film / (45.0 * g.fin_thickness)).sqrt();
+            let x = m * k;
+            assert_relative_eq!(
+                fin_efficiency(k, g.fin_thickness, film, 45.0),
+                x.tanh() / x,
+                max_relative = 4.0 * f64::EPSILON
+            );
+        }
     }
 }

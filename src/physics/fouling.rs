@@ -29,8 +29,8 @@ use super::deposit::{
 };
 use super::exchanger::{
     counterflow_series_effectiveness, film_coefficient, fin_efficiency, heat_balance,
-    pressure_drop, row_effectiveness, side_effectiveness, surface_efficiency, BankConstants,
-    BankGeometry, FinType, HeatBalance,
+    pressure_drop, pressure_drop_coefficient, side_effectiveness, surface_efficiency,
+    BankConstants, BankGeometry, FinType, HeatBalance, RowCoupling,
 };
 use super::gas::{GasProperties, AIR_GAS_CONSTANT};
 use super::impaction::{
@@ -191,6 +191,8 @@ pub struct OperatingPoint {
     /// Dry-air mass flow of the exhaust, kg/s (partial density of the dry air).
     dry_air_flow: f64,
     gas_film_coefficient: f64,
+    /// The gas side's [`pressure_drop_coefficient`], Pa/(m/s)^1.684.
+    pressure_drop_coefficient: f64,
     condenser_effectiveness: f64,
     hot_capacity: f64,
     cold_capacity: f64,
@@ -679,6 +681,12 @@ impl FoulingExchanger {
                 0.0
             },
             gas_film_coefficient,
+            pressure_drop_coefficient: pressure_drop_coefficient(
+                geo,
+                self.evaporator.constants.friction_pitch_factor,
+                gas.density,
+                gas.viscosity,
+            ),
             condenser_effectiveness,
             hot_capacity,
             cold_capacity,
@@ -715,13 +723,7 @@ impl FoulingExchanger {
             balance,
             fouling_resistance,
             thickness,
-            pressure_drop: pressure_drop(
-                geo,
-                self.evaporator.constants.friction_pitch_factor,
-                max_velocity,
-                op.gas.density,
-                op.gas.viscosity,
-            ),
+            pressure_drop: pressure_drop(op.pressure_drop_coefficient, max_velocity),
             latent_heat_rate: latent.heat_rate,
             condensate_rate: latent.condensate_rate,
         }
@@ -744,19 +746,24 @@ impl FoulingExchanger {
         let rows = geo.rows;
         let half_gap = 0.5 * geo.fin_gap();
         let row_area: f64 = self.zone_area.iter().sum();
+        // Per zone: thickness per unit mass (1/(ρ_dep A), m/kg) and share of the row's area.
+        let thickness_per_mass = self
+            .zone_area
+            .map(|a| deposit_thickness(1.0, d.deposit_density, a));
+        let area_share = self.zone_area.map(|a| a / row_area);
         let mut films = [0.0; MAX_ROWS];
         let (mut mean_resistance, mut thickness) = (0.0, [0.0f64; ZONES]);
         for (row, row_mass) in zone_mass.chunks_exact(ZONES).enumerate() {
             let (mut resistance_sum, mut film_sum) = (0.0, 0.0);
-            for (z, (&mass, &area)) in row_mass.iter().zip(&self.zone_area).enumerate() {
-                let t = deposit_thickness(mass, d.deposit_density, area).clamp(0.0, half_gap);
+            for z in 0..ZONES {
+                let t = (row_mass[z] * thickness_per_mass[z]).clamp(0.0, half_gap);
                 let r = fouling_resistance(t, d.deposit_conductivity);
-                resistance_sum += area * r;
-                film_sum += area * fouled_film_coefficient(op.gas_film_coefficient, r);
+                resistance_sum += area_share[z] * r;
+                film_sum += area_share[z] * fouled_film_coefficient(op.gas_film_coefficient, r);
                 thickness[z] = thickness[z].max(t);
             }
-            films[row] = film_sum / row_area;
-            mean_resistance += resistance_sum / row_area;
+            films[row] = film_sum;
+            mean_resistance += resistance_sum;
         }
         mean_resistance /= rows as f64;
         let (balance, latent) = if self.switches.condensation && op.humidity_ratio > 0.0 {
@@ -774,20 +781,16 @@ impl FoulingExchanger {
         let d = &self.design;
         let geo = &d.evaporator;
         let row_resistance = d.heat_pipe_resistance / geo.tubes_per_row as f64;
-        let row_e0 = |film: f64| {
-            let evaporator =
-                side_effectiveness(side_row_ntu(d, &self.evaporator, film, op.hot_capacity));
-            row_effectiveness(
-                evaporator,
-                op.condenser_effectiveness,
-                op.hot_capacity,
-                op.cold_capacity,
-                row_resistance,
-            )
-        };
+        let coupling = RowCoupling::new(
+            op.condenser_effectiveness,
+            op.hot_capacity,
+            op.cold_capacity,
+            row_resistance,
+        );
         let mut e0 = [0.0; MAX_ROWS];
         for (e, &film) in e0.iter_mut().zip(films) {
-            *e = row_e0(film);
+            let ntu = side_row_ntu(d, &self.evaporator, film, op.hot_capacity);
+            *e = coupling.effectiveness(side_effectiveness(ntu));
         }
         let e0 = &e0[..films.len()];
         let effectiveness = if self.resolution.row_system {
