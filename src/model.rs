@@ -14,13 +14,14 @@ use crate::physics::fouling::{
 };
 use crate::physics::fouling::{LumpedGrid, MAX_ZONES};
 use crate::physics::gas::air_density;
+use crate::physics::lumped::ResponseTable;
 use crate::physics::particle::SizeDistribution;
 use crate::physics::streams::{fan_power, outlet_humidity_ratio, FlowSpec, StreamFlow};
 use crate::physics::trajectory::TrajectorySettings;
 use crate::variables::SECONDS_PER_HOUR;
 use serde::{Deserialize, Serialize};
 use std::fmt;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex, PoisonError, Weak};
 
 /// Parameters (fixed after initialization). Defaults come from the variable table's start values.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -412,6 +413,62 @@ impl Model {
     }
 }
 
+/// Level 0's tables in this process, by the parameters they follow from (their postcard bytes;
+/// the table is a function of the parameters alone): each held weakly while instances use it,
+/// and the last [`RETAINED_TABLES`] built also strongly, so that instances initialized with the
+/// parameters of a live or recent one (an ensemble, a rerun after `fmi2Reset`, a restored FMU
+/// state) share its table instead of spending ~10 ms building it again.
+static LUMPED_TABLES: Mutex<Vec<SharedTable>> = Mutex::new(Vec::new());
+
+/// Level-0 tables kept alive after their last instance is gone (about 240 KiB each).
+const RETAINED_TABLES: usize = 4;
+
+/// An entry of [`LUMPED_TABLES`].
+struct SharedTable {
+    key: Vec<u8>,
+    table: Weak<ResponseTable>,
+    /// Set for the last [`RETAINED_TABLES`] built.
+    retained: Option<Arc<ResponseTable>>,
+}
+
+/// The level-0 table of `params` from [`LUMPED_TABLES`], or built by `build` (outside the lock,
+/// so other instances' initialization does not wait) and entered there. Results are the same to
+/// the bit either way: the table is a pure function of the parameters.
+fn shared_lumped_table(
+    params: &Parameters,
+    build: &dyn Fn() -> ResponseTable,
+) -> Arc<ResponseTable> {
+    let lock = || LUMPED_TABLES.lock().unwrap_or_else(PoisonError::into_inner);
+    let Ok(key) = postcard::to_allocvec(params) else {
+        return Arc::new(build());
+    };
+    let find = |tables: &[SharedTable]| {
+        tables
+            .iter()
+            .find(|entry| entry.key == key)
+            .and_then(|entry| entry.table.upgrade())
+    };
+    if let Some(table) = find(&lock()) {
+        return table;
+    }
+    let built = Arc::new(build());
+    let mut tables = lock();
+    if let Some(table) = find(&tables) {
+        return table; // another thread built it meanwhile
+    }
+    tables.push(SharedTable {
+        key,
+        table: Arc::downgrade(&built),
+        retained: Some(Arc::clone(&built)),
+    });
+    // The newest RETAINED_TABLES stay alive; the others live as long as an instance uses them.
+    for entry in tables.iter_mut().rev().skip(RETAINED_TABLES) {
+        entry.retained = None;
+    }
+    tables.retain(|entry| entry.table.strong_count() > 0);
+    built
+}
+
 /// Level 0's table (docs/fidelity.md "Level 0"): Gauss–Legendre size nodes, face-velocity nodes
 /// (uniform in √U over the declared range) and exhaust-temperature nodes (over the declared range).
 const LUMPED_SIZE_NODES: usize = 16;
@@ -564,7 +621,14 @@ impl Model {
     pub fn build_exchanger(&self) -> Result<FoulingExchanger, String> {
         let design = self.design().map_err(|e| e.to_string())?;
         let declared = declared_range("gas_temperature")?;
-        FoulingExchanger::new(design, self.resolution()?, self.switches(), declared)
+        let share = |build: &dyn Fn() -> ResponseTable| shared_lumped_table(&self.params, build);
+        FoulingExchanger::new_sharing_table(
+            design,
+            self.resolution()?,
+            self.switches(),
+            declared,
+            share,
+        )
     }
 
     /// Face areas of the exhaust and the fresh-air side, m²: the derived exchanger's, or before
@@ -918,7 +982,9 @@ impl Model {
         if plan.resolution.lumped.is_some() && plan.lumped.is_none() {
             let declared =
                 declared_range("gas_temperature").map_err(ModelError::InvalidParameters)?;
-            let rebuilt = FoulingExchanger::clone(plan).with_lumped_table(declared);
+            let share =
+                |build: &dyn Fn() -> ResponseTable| shared_lumped_table(&self.params, build);
+            let rebuilt = FoulingExchanger::clone(plan).with_lumped_table_from(declared, share);
             self.plan = Some(Arc::new(rebuilt));
         }
         Ok(())
@@ -1118,6 +1184,42 @@ mod tests {
         let mut c = a.clone();
         c.cleaning = !c.cleaning;
         assert!(!a.is_identical_to(&c));
+    }
+
+    #[test]
+    fn instances_with_the_same_parameters_share_level_0s_table() {
+        let table = |m: &Model| Arc::clone(m.plan.as_ref().unwrap().lumped.as_ref().unwrap());
+        let mut a = Model::new();
+        a.initialize(0.0).unwrap();
+        let mut b = Model::new();
+        b.initialize(0.0).unwrap();
+        assert!(Arc::ptr_eq(&table(&a), &table(&b)));
+        // Other parameters, another table.
+        let mut c = Model::new();
+        c.params.gravity_settling = !c.params.gravity_settling;
+        c.initialize(0.0).unwrap();
+        assert!(!Arc::ptr_eq(&table(&a), &table(&c)));
+        // The shared table is the one a build of its own gives.
+        let declared = declared_range("gas_temperature").unwrap();
+        let own = FoulingExchanger::new(
+            a.design().unwrap(),
+            a.resolution().unwrap(),
+            a.switches(),
+            declared,
+        )
+        .unwrap();
+        assert!(own.lumped.as_deref() == Some(&*table(&a)));
+        // A restored state (which carries no table) takes the live one, and steps to the same bits.
+        a.step(3600.0).unwrap();
+        let mut restored: Model =
+            postcard::from_bytes(&postcard::to_allocvec(&a).unwrap()).unwrap();
+        assert!(restored.plan.as_ref().unwrap().lumped.is_none());
+        restored.check_restored().unwrap();
+        restored.complete_restored().unwrap();
+        assert!(Arc::ptr_eq(&table(&a), &table(&restored)));
+        a.step(3600.0).unwrap();
+        restored.step(3600.0).unwrap();
+        assert_eq!(bits(&a), bits(&restored));
     }
 
     #[test]

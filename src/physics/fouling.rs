@@ -49,6 +49,7 @@ use super::trajectory::{
 };
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 /// Zone index of the central windward zone within a row.
 pub const CENTER: usize = 0;
@@ -370,11 +371,12 @@ pub struct FoulingExchanger {
     pub zone_area: [f64; ZONES],
     /// Deposit mass per zone of one stored row at which its fin gap is closed, kg.
     pub zone_capacity: Vec<f64>,
-    /// Level 0's tabulated response of the whole distribution (`None` at levels 1 and 2). Not
-    /// part of a saved state (48 KiB a function of the parameters alone): a restored model
-    /// rebuilds it ([`FoulingExchanger::with_lumped_table`]).
+    /// Level 0's tabulated response of the whole distribution (`None` at levels 1 and 2), shared
+    /// by the exchangers built from the same parameters. Not part of a saved state (a function
+    /// of the parameters alone): a restored model rebuilds or shares it
+    /// ([`FoulingExchanger::with_lumped_table_from`]).
     #[serde(skip)]
-    pub lumped: Option<ResponseTable>,
+    pub lumped: Option<Arc<ResponseTable>>,
     /// The exhaust side with its constants.
     pub evaporator: Side,
     /// The fresh-air side with its constants.
@@ -386,11 +388,30 @@ impl FoulingExchanger {
     /// At level 2 the trajectory maps are built at [`MAP_DENSITY_NODES`] gas densities, those of
     /// exhaust temperatures evenly spaced in ln T over `map_gas_temperatures` (K, the range the
     /// exhaust may take; one density if the range is a point).
+    /// Level 0's table is built here; [`Self::new_sharing_table`] takes it from a cache.
     pub fn new(
         design: ExchangerDesign,
         resolution: Resolution,
         switches: Switches,
         map_gas_temperatures: (f64, f64),
+    ) -> Result<Self, String> {
+        Self::new_sharing_table(
+            design,
+            resolution,
+            switches,
+            map_gas_temperatures,
+            |build| Arc::new(build()),
+        )
+    }
+
+    /// [`Self::new`] with level 0's table from `share`, which is given the way to build it and
+    /// returns that table or an equal one it already holds.
+    pub fn new_sharing_table(
+        design: ExchangerDesign,
+        resolution: Resolution,
+        switches: Switches,
+        map_gas_temperatures: (f64, f64),
+        share: impl FnOnce(&dyn Fn() -> ResponseTable) -> Arc<ResponseTable>,
     ) -> Result<Self, String> {
         check_geometry(&design)?;
         let map_densities = map_densities(map_gas_temperatures, design.pressure)?;
@@ -455,17 +476,20 @@ impl FoulingExchanger {
         exchanger.zone_capacity = (0..geo.rows)
             .flat_map(|_| zone_area.map(|a| design.deposit_density * a * half_gap))
             .collect();
-        if let Some(grid) = resolution.lumped {
-            exchanger.lumped = Some(exchanger.tabulate(&grid, map_gas_temperatures));
-        }
-        Ok(exchanger)
+        Ok(exchanger.with_lumped_table_from(map_gas_temperatures, share))
     }
 
-    /// This exchanger with level 0's table built when its resolution asks for one and it has
-    /// none (a restored state does not carry it); `map_gas_temperatures` as in [`Self::new`].
-    pub fn with_lumped_table(mut self, map_gas_temperatures: (f64, f64)) -> Self {
+    /// This exchanger with level 0's table when its resolution asks for one and it has none (a
+    /// restored state does not carry it), from `share` as in [`Self::new_sharing_table`];
+    /// `map_gas_temperatures` as in [`Self::new`].
+    pub fn with_lumped_table_from(
+        mut self,
+        map_gas_temperatures: (f64, f64),
+        share: impl FnOnce(&dyn Fn() -> ResponseTable) -> Arc<ResponseTable>,
+    ) -> Self {
         if let (Some(grid), None) = (self.resolution.lumped, &self.lumped) {
-            self.lumped = Some(self.tabulate(&grid, map_gas_temperatures));
+            let table = share(&|| self.tabulate(&grid, map_gas_temperatures));
+            self.lumped = Some(table);
         }
         self
     }
