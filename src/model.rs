@@ -96,41 +96,15 @@ pub struct Inputs {
 
 impl Inputs {
     /// Whether every input is bit for bit the same as in `other` (-0.0 and 0.0 differ): the key
-    /// under which a step reuses the flows its predecessor checked.
+    /// under which a step reuses the flows its predecessor checked. Compared as their postcard
+    /// bytes (each f64 as its bits), so that a new input cannot be left out of the key.
     pub fn is_identical_to(&self, other: &Inputs) -> bool {
-        // Destructured, so that a new input cannot be left out of the key.
-        let bits = |i: &Inputs| {
-            let Inputs {
-                gas_velocity,
-                gas_temperature,
-                cold_air_temperature,
-                cold_air_velocity,
-                dust_concentration,
-                gas_humidity_ratio,
-                cleaning,
-                gas_inlet_volume_flow,
-                gas_inlet_mass_flow,
-                cold_air_inlet_volume_flow,
-                cold_air_inlet_mass_flow,
-            } = *i;
-            (
-                [
-                    gas_velocity,
-                    gas_temperature,
-                    cold_air_temperature,
-                    cold_air_velocity,
-                    dust_concentration,
-                    gas_humidity_ratio,
-                    gas_inlet_volume_flow,
-                    gas_inlet_mass_flow,
-                    cold_air_inlet_volume_flow,
-                    cold_air_inlet_mass_flow,
-                ]
-                .map(f64::to_bits),
-                cleaning,
-            )
-        };
-        bits(self) == bits(other)
+        let mut buffers = [[0u8; 128]; 2];
+        let [a, b] = &mut buffers;
+        match (postcard::to_slice(self, a), postcard::to_slice(other, b)) {
+            (Ok(a), Ok(b)) => a == b,
+            _ => false,
+        }
     }
 }
 
