@@ -387,23 +387,13 @@ impl Model {
     }
 }
 
-/// Level 0's tables in this process, by the parameters they follow from (their postcard bytes;
-/// the table is a function of the parameters alone): each held weakly while instances use it,
-/// and the last [`RETAINED_TABLES`] built also strongly, so that instances initialized with the
-/// parameters of a live or recent one (an ensemble, a rerun after `fmi2Reset`, a restored FMU
-/// state) share its table instead of spending ~10 ms building it again.
-static LUMPED_TABLES: Mutex<Vec<SharedTable>> = Mutex::new(Vec::new());
-
-/// Level-0 tables kept alive after their last instance is gone (about 240 KiB each).
-const RETAINED_TABLES: usize = 4;
-
-/// An entry of [`LUMPED_TABLES`].
-struct SharedTable {
-    key: Vec<u8>,
-    table: Weak<ResponseTable>,
-    /// Set for the last [`RETAINED_TABLES`] built.
-    retained: Option<Arc<ResponseTable>>,
-}
+/// Level 0's tables of the live instances in this process, by the parameters they follow from
+/// (their postcard bytes; the table is a function of the parameters alone), each held weakly:
+/// an instance initialized with the parameters of a live one (an ensemble, a state restored
+/// while its instance lives) shares its table instead of spending ~10 ms building it again, and
+/// a table is freed with the last instance that uses it. None is kept beyond that: hosts that
+/// unload the library after each run (fmpy does) would otherwise leave it behind on every unload.
+static LUMPED_TABLES: Mutex<Vec<(Vec<u8>, Weak<ResponseTable>)>> = Mutex::new(Vec::new());
 
 /// The level-0 table of `params` from [`LUMPED_TABLES`], or built by `build` (outside the lock,
 /// so other instances' initialization does not wait) and entered there. Results are the same to
@@ -416,11 +406,11 @@ fn shared_lumped_table(
     let Ok(key) = postcard::to_allocvec(params) else {
         return Arc::new(build());
     };
-    let find = |tables: &[SharedTable]| {
+    let find = |tables: &[(Vec<u8>, Weak<ResponseTable>)]| {
         tables
             .iter()
-            .find(|entry| entry.key == key)
-            .and_then(|entry| entry.table.upgrade())
+            .find(|(k, _)| *k == key)
+            .and_then(|(_, table)| table.upgrade())
     };
     if let Some(table) = find(&lock()) {
         return table;
@@ -430,16 +420,8 @@ fn shared_lumped_table(
     if let Some(table) = find(&tables) {
         return table; // another thread built it meanwhile
     }
-    tables.push(SharedTable {
-        key,
-        table: Arc::downgrade(&built),
-        retained: Some(Arc::clone(&built)),
-    });
-    // The newest RETAINED_TABLES stay alive; the others live as long as an instance uses them.
-    for entry in tables.iter_mut().rev().skip(RETAINED_TABLES) {
-        entry.retained = None;
-    }
-    tables.retain(|entry| entry.table.strong_count() > 0);
+    tables.retain(|(_, table)| table.strong_count() > 0);
+    tables.push((key, Arc::downgrade(&built)));
     built
 }
 

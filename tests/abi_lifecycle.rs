@@ -1,6 +1,6 @@
 //! Memory over many lifecycles, through the raw host (tests/abi_common/host.rs): 10,000
-//! instantiate/initialize/step/free cycles (with an FMU state got, serialized and freed in each)
-//! and 2,000 reset/rerun cycles of one instance leave the resident set size where it was after a
+//! instantiate/initialize/step/free cycles (with an FMU state got, serialized and freed in each;
+//! one in ten building and freeing a level-0 table of its own) and 2,000 reset/rerun cycles of one instance leave the resident set size where it was after a
 //! warm-up. One test in this binary, so no other test allocates meanwhile.
 //!
 //! Tolerance: [`GROWTH_LIMIT`] = 1 MiB after warm-up. glibc's allocator keeps freed memory in
@@ -33,9 +33,15 @@ fn rss() -> u64 {
 }
 
 /// One instance from instantiation to free: inputs, initialization, steps, an FMU state got,
-/// serialized, deserialized and freed, an error logged, termination.
+/// serialized, deserialized and freed, an error logged, termination. Every tenth with parameters
+/// of its own, so that it builds level 0's table and frees it with the instance; the others share
+/// the table of the test's long-lived instance (as ensemble members do), which saves 10 ms each.
 fn lifecycle(i: u32) {
     let fmu = Fmu::new(&format!("cycle{i}"));
+    if i % 10 == 0 {
+        let density = 100.0 + f64::from(i % 1000);
+        assert_eq!(fmu.set_real(&[vr("deposit_density")], &[density]), OK);
+    }
     assert_eq!(
         fmu.set_real(&[vr("gas_velocity")], &[3.0 + f64::from(i % 7)]),
         OK
@@ -78,6 +84,8 @@ fn mib(bytes: u64) -> f64 {
 #[test]
 fn many_lifecycles_and_reruns_do_not_grow_memory() {
     let n = cycles();
+    // Holds the table the cycles at the default parameters share.
+    let _shared = Fmu::initialized("shared table", 0.0);
     for i in 0..n / 10 {
         lifecycle(i);
     }
