@@ -30,7 +30,11 @@ echo "== cargo fmt --check"
 cargo fmt --all -- --check
 
 echo "== cargo clippy"
-cargo clippy --workspace --all-targets -- -D warnings
+# In the release profile, like every build below: the build scripts (bindgen's run, build.rs's
+# stagnation-line table) and proc macros it compiles and runs are then the ones the FMU build and
+# the tests reuse. Cold, on 2 cores: clippy + FMU build + test build 4.8 min, against 9.1 min with
+# clippy in the dev profile (2026-12-17).
+cargo clippy --workspace --all-targets --release -- -D warnings
 
 echo "== FMU build (fails when modelDescription/modelDescription.xml is stale)"
 cargo run --release -p fmu_build -- --check
