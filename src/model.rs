@@ -686,23 +686,19 @@ impl Model {
         if !(h.is_finite() && h > 0.0) {
             return Err(ModelError::InvalidStepSize(h));
         }
-        if self.plan.is_none() {
-            return Err(ModelError::NotInitialized);
-        }
+        let exchanger = self.plan.as_ref().ok_or(ModelError::NotInitialized)?;
         // Held inputs (set again every step, as hosts do) keep the flows the last step checked.
         let (mut point, flows) = match self.cache.take_checked(&self.inputs) {
             Some(reused) => reused,
             None => {
                 let flows = self.stream_flows()?;
                 self.check_face_velocities(&flows)?;
-                let exchanger = self.plan.as_ref().ok_or(ModelError::NotInitialized)?;
                 (
                     self.cache.take_for(exchanger, self.conditions_with(&flows)),
                     flows,
                 )
             }
         };
-        let exchanger = self.plan.as_ref().ok_or(ModelError::NotInitialized)?;
         let cleaned: f64 = if self.inputs.cleaning {
             self.zone_mass.iter().sum()
         } else {

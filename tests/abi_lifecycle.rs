@@ -1,7 +1,8 @@
 //! Memory over many lifecycles, through the raw host (tests/abi_common/host.rs): 10,000
 //! instantiate/initialize/step/free cycles (with an FMU state got, serialized and freed in each;
-//! one in ten building and freeing a level-0 table of its own) and 2,000 reset/rerun cycles of one instance leave the resident set size where it was after a
-//! warm-up. One test in this binary, so no other test allocates meanwhile.
+//! one in ten building and freeing a level-0 table of its own) and 2,000 reset/rerun cycles of
+//! one instance leave the resident set size where it was after a warm-up. One test in this
+//! binary, so no other test allocates meanwhile.
 //!
 //! Tolerance: [`GROWTH_LIMIT`] = 1 MiB after warm-up. glibc's allocator keeps freed memory in
 //! its arenas and may grow them once more when a size class first gets fragmented, which moves
