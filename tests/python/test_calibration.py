@@ -260,3 +260,45 @@ def test_a_parameter_without_a_finite_range_is_refused():
     # a log-scale edge far outside the range stays finite
     assert uncertain_of("turbulence_intensity").from_fit(1e4) == 1e300
     assert UNCERTAIN["turbulence_intensity"].from_fit(-1e4) == 1e-300
+
+
+def test_a_relative_sigma_of_the_fitted_run_removes_the_bias_of_the_measured_one(fmu_path):
+    """Weights from a relative sigma of the *measured* value pull a fit low by about twice the
+    squared fraction (a value noise put low weighs more); taken of the fitted run's value
+    (calibrate.reweighted) they do not. Antithetic noise (+e and -e on the same truth) cancels
+    everything of odd order, so the mean of the two fits shows the bias: 5 % heat noise, 14 days
+    at 1.5 m/s, heat alone, the mat's conductivity (0.08 W/(m K) true) fitted."""
+    from fhx.analysis.calibrate import reweighted
+
+    history = skill.at_speed(varying_exhaust(14, seed=11), 0.5)
+    truth = {**TRUTH, "deposit_conductivity": 0.08}
+    fixed = {n: v for n, v in truth.items() if n != "deposit_conductivity"}
+    true = simulate(fmu_path, history, {"fidelity": 0, **truth}, MEASURABLE)["recovered_heat"]
+    noise = np.random.default_rng(12).standard_normal(len(true))
+    shifts = {"measured": [], "fitted run": []}
+    conductivity = {"measured": [], "fitted run": []}
+    for sign in (1.0, -1.0):
+        measured = {"recovered_heat": true * (1.0 + sign * 0.05 * noise)}
+        sigma = {"recovered_heat": sigma_values(measured["recovered_heat"], "5%")}
+        c = fit(fmu_path, history, measured, sigma, ["deposit_conductivity"], fixed=fixed,
+                start={"deposit_conductivity": 0.06})
+        first_run = c["fitted"]["recovered_heat"]
+        for key, calibration in (("measured", c), ("fitted run", None)):
+            if calibration is None:
+                calibration, weights = reweighted(fmu_path, history, measured, sigma,
+                                                  {"recovered_heat": (0.05, 10.0)}, c)
+                # the refit's sigma: 5 % of the first fit's heat (above the 10-W floor)
+                assert weights["recovered_heat"] == pytest.approx(0.05 * first_run, rel=1e-12)
+                assert calibration["relative_sigma"] == {
+                    "recovered_heat": {"fraction": 0.05, "floor": 10.0, "of": "the fitted run"}}
+                assert calibration["optimizer"]["runs"] > c["optimizer"]["runs"]
+            shifts[key].append(np.mean(calibration["fitted"]["recovered_heat"] / true) - 1.0)
+            conductivity[key].append(calibration["parameters"]["deposit_conductivity"]["estimate"])
+    biased, unbiased = np.mean(shifts["measured"]), np.mean(shifts["fitted run"])
+    # 2 c^2 = 5e-3 for a free level; the fit moves the heat as the mat's conductance can
+    assert -6e-3 < biased < -2e-3, shifts
+    assert abs(unbiased) < 0.1 * abs(biased), shifts
+    # what it does to the mat: 15 % low from the measured values' weights, the truth from the
+    # fitted run's (measured: 0.0677 and 0.0808 W/(m K))
+    assert np.mean(conductivity["measured"]) < 0.9 * 0.08, conductivity
+    assert np.mean(conductivity["fitted run"]) == pytest.approx(0.08, rel=0.03), conductivity

@@ -78,6 +78,17 @@ def test_a_parameter_the_data_do_not_see_keeps_its_prior():
     assert sample["z"][:, 1].min() >= 0.0 and sample["z"][:, 1].max() <= 3.0
 
 
+def test_a_parameter_its_range_bounds_rather_than_the_data_is_not_seen():
+    """The nominal mat's test fits only what the data bound on both sides inside its range: a
+    conductivity whose 95 % interval reaches past the range's lower end (another fiber size
+    pushes it there) stays a prior, like one the data do not identify at all."""
+    inside = {"identified": True, "low": 0.042, "high": 0.047, "range": [0.04, 0.15]}
+    assert posterior.bounded_by_the_data(inside)
+    assert not posterior.bounded_by_the_data({**inside, "low": 0.0342})
+    assert not posterior.bounded_by_the_data({**inside, "high": 0.151})
+    assert not posterior.bounded_by_the_data({**inside, "identified": False})
+
+
 def test_resampling_follows_the_weights():
     post = {"names": ["a"], "values": [[1.0], [2.0], [3.0]], "weights": [0.5, 0.25, 0.25]}
     drawn = [s["a"] for s in posterior.resample(post, 400, seed=1)]

@@ -31,3 +31,22 @@ def test_the_docs_hold_the_whole_table():
     assert [line.split(" | ")[0][2:] for line in lines[2:2 + len(skill.PLANTS)]] == [
         p.name for p in skill.PLANTS]
     assert "with `fhx skill --docs`" in lines[-1]
+
+
+def test_coverage_over_seeds_counts_the_bands_that_held():
+    """`fhx skill --seeds`: per plant, how many of its seeds' bands held the truth, the errors
+    at the estimate and the share of hours with the true deposit in its band."""
+    rows = [{"plant": "p", "band_holds": held, "error": error, "deposit_hours_in_band": hours}
+            for held, error, hours in ((True, 0.001, 1.0), (False, 0.0105, 0.5),
+                                       (True, -0.005, 1.0))]
+    assert skill.coverage_text(rows) == (
+        "p: the 95 % band of the 30-day energy lost held the truth in 2 of 3 seeds; error at "
+        "the estimate +0.10 % median, -0.50 to +1.05 %; true deposit in its band 83 % of the "
+        "hours")
+
+
+def test_fhx_skill_docs_refuses_a_part_of_the_table_before_running_it(fmu_path, capsys):
+    from fhx import cli
+
+    assert cli.main(["skill", "--fmu", str(fmu_path), "--docs", "--seeds", "1", "2"]) != 0
+    assert "--docs writes the whole table" in capsys.readouterr().err

@@ -122,6 +122,57 @@ def sigma_values(values: np.ndarray, spec: str, factor: float = 1.0, floor: floa
     return sigma
 
 
+def relative_fraction(spec: str):
+    """The fraction of a relative sigma spec ("1%" -> 0.01), None for an absolute one."""
+    spec = spec.strip()
+    return float(spec[:-1]) / 100.0 if spec.endswith("%") else None
+
+
+def model_relative_sigma(sigma: dict, relative: dict, fitted: dict) -> dict:
+    """``sigma`` with each output of ``relative`` (name -> (fraction, floor in FMU unit)) made
+    that fraction of the ``fitted`` run's value (never below the floor) where it was measured
+    (finite sigma), instead of the measured value's: see :func:`reweighted`."""
+    out = dict(sigma)
+    for n, (fraction, floor) in relative.items():
+        if n in sigma and n in fitted:
+            s = np.asarray(sigma[n], float)
+            model = np.maximum(np.abs(np.asarray(fitted[n], float)) * fraction, floor)
+            out[n] = np.where(np.isfinite(s), model, s)
+    return out
+
+
+def reweighted(fmu, history: History, measured: dict, sigma: dict, relative: dict,
+               calibration: dict, *, variables=None, client=None):
+    """The calibration refitted with each relative sigma (``relative``: name -> (fraction,
+    floor), the outputs whose --sigma is "X%") taken of the fitted run's value instead of the
+    measured one, and that sigma (docs/calibration.md "Relative uncertainties").
+
+    A relative sigma of the measured value weights a value that noise put low more than one it
+    put high: weighted least squares then pulls the fit low by twice the squared fraction (2e-4
+    of the heat for a 1 % meter, 5e-3 for 5 %), which is a systematic share of the heat lost to
+    fouling (a few per cent of it at 8 %). The fitted run's value carries no noise, so the refit
+    from the optimum (one step of iteratively reweighted least squares; the next would move it
+    by the square of that) removes that bias. The scenes stay ranked as they were; what comes
+    after (the nominal mat's test, the posterior) uses the returned sigma."""
+    if not relative or not any(n in sigma for n in relative):
+        return calibration, sigma
+    weights = model_relative_sigma(sigma, relative, calibration["fitted"])
+    refit = fit(fmu, history, measured, weights, calibration["covariance_fit"]["names"],
+                fidelity=calibration["fidelity"], fixed=calibration["fixed"],
+                start={n: p["estimate"] for n, p in calibration["parameters"].items()},
+                variables=variables, client=client)
+    for name, p in refit["parameters"].items():
+        p["start"] = calibration["parameters"][name]["start"]
+    refit["residuals"]["chi_square_start"] = calibration["residuals"]["chi_square_start"]
+    refit["optimizer"]["runs"] += calibration["optimizer"]["runs"]
+    refit["start_run"] = calibration["start_run"]
+    refit["relative_sigma"] = {n: {"fraction": f, "floor": fl, "of": "the fitted run"}
+                               for n, (f, fl) in relative.items() if n in sigma}
+    if "scenes" in calibration:
+        refit["scenes"] = calibration["scenes"]
+    return refit, weights
+
+
 class Problem:
     """The weighted least-squares problem: residuals (model - measured) / sigma of the measured
     rows, as a function of the fitted parameters in fit coordinates (log10 on a log scale)."""
@@ -755,7 +806,7 @@ def run(args) -> int:
                 option = "--sigma" if n in specs else "--sigma-floor"
                 raise CalibrationError(f"{option} {n}: not a measurable output "
                                        f"({', '.join(MEASURABLE)})")
-        sigma = {}
+        sigma, relative = {}, {}
         for n, values in data.measured.items():
             try:
                 floor = (float(floors[n]) * data.factors[n] if n in floors else SIGMA_FLOOR[n])
@@ -763,6 +814,8 @@ def run(args) -> int:
                 raise CalibrationError(f"--sigma-floor {n}={floors[n]}: not a number") from None
             sigma[n] = sigma_values(values, specs[n], data.factors[n], floor, data.headers[n],
                                     data.lines, args.measured)
+            if relative_fraction(specs[n]):
+                relative[n] = (relative_fraction(specs[n]), floor)
         start = {k: float(v) for k, v in pairs(args.start, "--start").items()}
         if args.proposals != 0 and args.proposals < MIN_PROPOSALS:
             raise CalibrationError(f"--proposals {args.proposals}: 0 (no posterior) or at least "
@@ -777,6 +830,8 @@ def run(args) -> int:
         else:
             calibration = fit(str(fmu), data.history, data.measured, sigma, args.fit,
                               fixed=fixed, variables=variables, client=client, **options)
+        calibration, sigma = reweighted(str(fmu), data.history, data.measured, sigma, relative,
+                                        calibration, variables=variables, client=client)
         if args.proposals > 0:
             calibration = with_posterior(str(fmu), data.history, data.measured, sigma,
                                          calibration, variables=variables, client=client,

@@ -41,7 +41,8 @@ test at 5 %, the fall divided by s), the data reject the nominal values: the cal
 that fit (the carried parameters fitted, and a warning says so). Otherwise the estimate keeps the
 nominal values. A carried parameter that the refit does not identify (the conductivity of a
 dense, thin mat hardly changes the heat: chi-square is flat along it, and least squares stops
-anywhere, often at a bound) is not fitted: the test is of the others alone (their refit, one
+anywhere, often at a bound), or that the end of its plausible range bounds rather than the data
+(its 95 % interval reaches past the range: :func:`bounded_by_the_data`), is not fitted: the test is of the others alone (their refit, one
 degree of freedom each), and it stays a prior, nominal in the estimate, drawn in the band. When
 the data reject the nominal mat in a calibration with a scene table (--scenes), every scene is
 refitted with the mat and ranked again (:func:`rescened`): a switch can stand in for a mat the
@@ -183,9 +184,11 @@ def nominal_test(fmu, history, measured, sigma, calibration: dict, carried: list
     refit = refitted(carried)
     runs = refit["optimizer"]["runs"]
     # a carried parameter the refit does not identify sits anywhere along a flat valley (the
-    # conductivity of a dense, thin mat barely changes the heat): it stays a prior, and the
-    # test is of the ones the data see
-    unseen = [n for n in carried if not refit["parameters"][n]["identified"]]
+    # conductivity of a dense, thin mat barely changes the heat), or is held by its range's
+    # bound rather than by the data (its 95 % interval reaches past the bound: another fiber
+    # size pushes the conductivity to the range's end): it stays a prior, and the test is of
+    # the ones the data see
+    unseen = [n for n in carried if not bounded_by_the_data(refit["parameters"][n])]
     tested = [n for n in carried if n not in unseen] if len(unseen) < len(carried) else carried
     if tested != carried:
         refit = refitted(tested)
@@ -215,6 +218,15 @@ def nominal_test(fmu, history, measured, sigma, calibration: dict, carried: list
                         client), test
     kept = {k: calibration[k] for k in ("scenes",) if k in calibration}
     return {**refit, **kept}, test
+
+
+def bounded_by_the_data(parameter: dict) -> bool:
+    """Whether a fitted parameter (an entry of a calibration's "parameters") is identified and
+    its 95 % interval lies inside its plausible range: the data bound it on both sides, not the
+    range's end."""
+    low, high = parameter["range"]
+    return bool(parameter["identified"] and low <= parameter["low"]
+                and parameter["high"] <= high)
 
 
 def rescened(fmu, history, measured, sigma, calibration: dict, refit: dict, carried: list,
@@ -256,7 +268,8 @@ def nominal_rejected_text(test: dict) -> str:
             f"{test['threshold']:.3g}, the 5 % level of a likelihood-ratio test): fitted "
             f"({fitted})"
             + (f"; the data cannot identify {' and '.join(unseen)} (fitted, it goes anywhere "
-               f"along a flat valley of chi-square): kept at its nominal value in the estimate "
+               f"along a flat valley of chi-square, or against the end of its plausible "
+               f"range): kept at its nominal value in the estimate "
                f"and drawn over its plausible range in the band, which it then carries" if unseen
                else "")
             + "; measure the mat at a cleaning and give it with --set to be sure")

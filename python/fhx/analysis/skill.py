@@ -1,7 +1,7 @@
 """fhx skill: how well calibrate + forecast predict synthetic plants whose truth differs in form
 from the fitted model, measured.
 
-    fhx skill [--plants NAME ...] [--samples 200] [--docs] [--fmu PATH] [--out DIR]
+    fhx skill [--plants NAME ...] [--seeds N ...] [--samples 200] [--docs] [--fmu PATH]
 
 Each synthetic plant is 44 days of hourly dryer exhaust (:func:`varying_exhaust`: a daily swing of
 velocity and temperature, the dust over 3.5 days, sensor noise; cleanings after 1, 3, 7 and 14
@@ -46,6 +46,9 @@ TRUTH = {"turbulence_intensity": 0.15, "separation_adhesion_energy": 0.5,
 START = {"turbulence_intensity": 0.25, "separation_adhesion_energy": 0.7,
          "removal_coefficient": 6e-5}
 FIT = ("turbulence_intensity", "removal_coefficient")
+# How the plants are measured (1 sigma, as `fhx calibrate --sigma` takes it): heat to 1 %, the
+# pressure drop to 2 Pa, a weighed deposit to 3 %.
+SIGMA = {"recovered_heat": "1%", "pressure_drop": "2", "deposited_mass": "3%"}
 
 
 @dataclass(frozen=True)
@@ -122,15 +125,20 @@ def measure(true: dict, history: History, seed: int, weighed: bool = True):
         "recovered_heat": true["recovered_heat"] * (1.0 + 0.01 * rng.standard_normal(n)),
         "pressure_drop": true["pressure_drop"] + 2.0 * rng.standard_normal(n),
     }
-    sigma = {"recovered_heat": sigma_values(measured["recovered_heat"], "1%"),
-             "pressure_drop": sigma_values(measured["pressure_drop"], "2")}
     if weighed:
         rows = history.inputs["cleaning"] > 0.5
         mass = np.full(n, np.nan)
         mass[rows] = true["deposited_mass"][rows] * (1.0 + 0.03 * rng.standard_normal(rows.sum()))
         measured["deposited_mass"] = mass
-        sigma["deposited_mass"] = sigma_values(mass, "3%")
-    return measured, sigma
+    return measured, {n: sigma_values(v, SIGMA[n]) for n, v in measured.items()}
+
+
+def relative_sigma(sigma: dict) -> dict:
+    """The outputs of ``sigma`` whose SIGMA is relative: name -> (fraction, floor 0), what
+    fhx.analysis.calibrate.reweighted takes (as `fhx calibrate` does for a "X%" --sigma)."""
+    from fhx.analysis.calibrate import relative_fraction
+
+    return {n: (relative_fraction(SIGMA[n]), 0.0) for n in sigma if relative_fraction(SIGMA[n])}
 
 
 def write_measured_csv(path, history: History, measured: dict) -> None:
@@ -173,7 +181,7 @@ def evaluate(fmu, plant: Plant, variables: dict, samples: int = 200, seed: int =
     """One plant through calibrate (--scenes auto) and forecast, against its truth: a row of the
     skill table as a dict (see :func:`markdown`); the runs on ``client`` when given (as the
     commands run them: fhx.analysis.ensemble.client_if_worth_it)."""
-    from fhx.analysis.calibrate import fit_scenes, json_ready, scene_candidates
+    from fhx.analysis.calibrate import fit_scenes, json_ready, reweighted, scene_candidates
     from fhx.analysis.forecast import dust_free, forecast
     from fhx.analysis.posterior import with_posterior
 
@@ -189,6 +197,8 @@ def evaluate(fmu, plant: Plant, variables: dict, samples: int = 200, seed: int =
     scenes = scene_candidates("auto", {}, variables) if plant.scenes else [{}]
     c = fit_scenes(fmu, history, measured, sigma, FIT, scenes=scenes, variables=variables,
                    start=START, client=client)
+    c, sigma = reweighted(fmu, history, measured, sigma, relative_sigma(sigma), c,
+                          variables=variables, client=client)
     c = json_ready(with_posterior(fmu, history, measured, sigma, c, variables=variables,
                                   proposals=proposals, seed=seed + 3, client=client))
     result = forecast(fmu, c, part(whole, today, len(whole.times) - 1), samples, seed + 2,
@@ -231,16 +241,24 @@ def _default(variable):
     return default_of(variable)
 
 
+NARROWED = 0.5  # a posterior 95 % interval below this share of the prior's range: the data see it
+
+
 def mat_cell(calibration: dict, band: list) -> str:
-    """How the forecast treats the deposit mat (posterior.CARRIED): drawn from its prior and
-    its share of the energy band, or fitted because the data reject the nominal mat."""
+    """How the forecast treats the deposit mat (posterior.CARRIED): drawn from its prior (and how
+    far the data narrow it) and its share of the energy band, or fitted because the data reject
+    the nominal mat."""
     test = calibration["posterior"]["nominal_test"]
     share = sum(r["shares"].get("energy_lost_kWh") or 0.0 for r in band
                 if r["parameter"] in CARRIED)
     if test is not None and test["rejected"]:
         return (f"fitted: the data reject the nominal (χ² −{test['statistic']:.3g}); "
                 f"{100 * share:.0f} % of the band")
-    return f"prior: {100 * share:.0f} % of the band"
+    summary = calibration["posterior"]["summary"]
+    narrowed = [f"{n.replace('deposit_', '')} to {100 * summary[n]['narrowed']:.2g} %"
+                for n in CARRIED if n in summary and summary[n]["narrowed"] < NARROWED]
+    seen = f" narrowed by the data ({', '.join(narrowed)} of its range)" if narrowed else ""
+    return f"prior{seen}: {100 * share:.0f} % of the band"
 
 
 HEADER = ("| truth differs by | scene kept | fit | the mat | 30-day energy lost: truth | "
@@ -268,6 +286,19 @@ def row_text(r: dict) -> str:
             f"{'yes' if r['band_holds'] else '**no**'} | {100 * r['deposit_hours_in_band']:.0f} % |")
 
 
+def coverage_text(rows: list) -> str:
+    """One plant's rows over several seeds in a line: how many bands held the truth (the
+    coverage of a 95 % band: about 19 in 20 if the posterior is right), the errors at the
+    estimate, the share of hours with the true deposit in its band."""
+    held = sum(r["band_holds"] for r in rows)
+    errors = np.array([100 * r["error"] for r in rows])
+    hours = np.mean([r["deposit_hours_in_band"] for r in rows])
+    return (f"{rows[0]['plant']}: the 95 % band of the 30-day energy lost held the truth in "
+            f"{held} of {len(rows)} seeds; error at the estimate {np.median(errors):+.2f} % "
+            f"median, {errors.min():+.2f} to {errors.max():+.2f} %; true deposit in its band "
+            f"{100 * hours:.0f} % of the hours")
+
+
 def markdown(rows: list, samples: int) -> str:
     lines = [HEADER, "|---" * (HEADER.count("|") - 1) + "|"] + [row_text(r) for r in rows]
     lines.append("")
@@ -282,6 +313,10 @@ def add_arguments(parser) -> None:
 
     parser.add_argument("--plants", nargs="+", metavar="NAME", default=None,
                         help="the plants to run, by the start of their name (default: all)")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1], metavar="N",
+                        help="run each plant with each of these seeds of its exhaust and its "
+                             "measurement noise (default 1, the table's): with several, a row "
+                             "per seed and per plant how often the bands held (their coverage)")
     parser.add_argument("--samples", type=int, default=200,
                         help="draws of each forecast (default 200)")
     parser.add_argument("--write-history", default=None, metavar="CSV",
@@ -307,6 +342,9 @@ def run(args) -> int:
               if not args.plants or any(p.name.startswith(n) for n in args.plants)]
     if not plants:
         raise FhxError("--plants: none of " + ", ".join(p.name for p in PLANTS) + " matches")
+    if args.docs and (len(plants) != len(PLANTS) or args.seeds != [1]):
+        raise FhxError("--docs writes the whole table: run every plant (no --plants) with the "
+                       "default seed (no --seeds)")
     from fhx.analysis.ensemble import client_if_worth_it, close_client
 
     rows = []
@@ -314,15 +352,20 @@ def run(args) -> int:
     client = client_if_worth_it(args, 0)
     try:
         for plant in plants:
-            rows.append(evaluate(fmu, plant, variables, args.samples, client=client))
-            print(row_text(rows[-1]), flush=True)
+            for seed in args.seeds:
+                rows.append(evaluate(fmu, plant, variables, args.samples, seed=seed,
+                                     client=client))
+                print(row_text(rows[-1]) + (f" seed {seed}" if len(args.seeds) > 1 else ""),
+                      flush=True)
     finally:
         close_client(client)
+    if len(args.seeds) > 1:
+        print()
+        for plant in plants:
+            print(coverage_text([r for r in rows if r["plant"] == plant.name]))
     if args.docs:
         from fhx.reports import doc_tables
 
-        if len(plants) != len(PLANTS):
-            raise FhxError("--docs writes the whole table: run every plant (no --plants)")
         doc_tables.write(DOC_BLOCK, DOC, markdown(rows, args.samples))
         print(f"wrote the table into {DOC}", file=sys.stderr)
     return 0
