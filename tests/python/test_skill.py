@@ -18,6 +18,9 @@ def test_a_plant_with_other_fibers_is_forecast_within_10_percent(fmu_path, model
     assert r["adequate"]
     assert abs(r["error"]) < 0.10, r
     assert r["band_holds"] and r["deposit_hours_in_band"] > 0.95, r
+    # the refit leaves the conductivity unfitted (its range, not the data, bounds it): no
+    # optimum of all the posterior's parameters to hold the truth's chi-square against
+    assert r["not_identified"] == ["deposit_conductivity"] and r["truth_excess"] is None
     row = skill.row_text(r)
     assert row.startswith("| finer, wider fibers (70-250 um) | gravity settling 0, fin type 1, "
                           "tube layout 2 | ")
@@ -36,13 +39,17 @@ def test_the_docs_hold_the_whole_table():
 def test_coverage_over_seeds_counts_the_bands_that_held():
     """`fhx skill --seeds`: per plant, how many of its seeds' bands held the truth, the errors
     at the estimate and the share of hours with the true deposit in its band."""
-    rows = [{"plant": "p", "band_holds": held, "error": error, "deposit_hours_in_band": hours}
-            for held, error, hours in ((True, 0.001, 1.0), (False, 0.0105, 0.5),
-                                       (True, -0.005, 1.0))]
+    rows = [{"plant": "p", "band_holds": held, "error": error, "deposit_hours_in_band": hours,
+             "truth_excess": excess}
+            for held, error, hours, excess in (
+                (True, 0.001, 1.0, {"excess": 2.5, "parameters": 4}),
+                (False, 0.0105, 0.5, {"excess": 9.91, "parameters": 4}),
+                (True, -0.005, 1.0, None))]
     assert skill.coverage_text(rows) == (
         "p: the 95 % band of the 30-day energy lost held the truth in 2 of 3 seeds; error at "
         "the estimate +0.10 % median, -0.50 to +1.05 %; true deposit in its band 83 % of the "
-        "hours")
+        "hours; chi-square at the truth over the optimum of all 4 parameters 6.21 on average "
+        "over 2 seeds (a right likelihood: 4), 2.5, 9.91")
 
 
 def test_fhx_skill_docs_refuses_a_part_of_the_table_before_running_it(fmu_path, capsys):

@@ -216,6 +216,8 @@ def evaluate(fmu, plant: Plant, variables: dict, samples: int = 200, seed: int =
     switches = kept if plant.scenes else {n: _default(variables[n]) for n in
                                           scene_candidates("auto", {}, variables)[0]}
     truth_scene = {n: truth.get(n, _default(variables[n])) for n in switches}
+    excess = (truth_excess(fmu, history, measured, sigma, c, truth, variables, client)
+              if switches == truth_scene else None)
     return {
         "plant": plant.name,
         "scene": kept,
@@ -231,8 +233,33 @@ def evaluate(fmu, plant: Plant, variables: dict, samples: int = 200, seed: int =
         "not_identified": result["not_identified"].get("energy_lost_kWh", []),
         "deposit_hours_in_band": float(np.mean(inside)),
         "mat": mat_cell(c, result["band"]),
+        "truth_excess": excess,
         "seconds": time.perf_counter() - started,
     }
+
+
+def truth_excess(fmu, history, measured, sigma, calibration: dict, truth: dict, variables,
+                 client=None):
+    """How far the truth lies from the calibration's optimum in its own likelihood: chi-square
+    at the truth's values of every parameter the posterior samples, over the least chi-square of
+    all of them fitted (the nominal mat's refit), with the number of those parameters. For a
+    right likelihood it is a chi-square with that many degrees of freedom (mean: that number);
+    None where the refit left a parameter unfitted (not identified)."""
+    from fhx.analysis.calibrate import Problem
+    from fhx.analysis.uncertain import uncertain_of
+
+    posterior = calibration["posterior"]
+    test = posterior["nominal_test"]
+    if test is None or test["not_identified"]:
+        return None
+    names = posterior["names"]
+    least = min(calibration["residuals"]["chi_square"], test["chi_square_fitted"])
+    ranges = [uncertain_of(n, variables.get(n)) for n in names]
+    problem = Problem(fmu, history, measured, sigma, names, ranges,
+                      {**calibration["fixed"], "fidelity": int(calibration["fidelity"])}, client)
+    at_truth = [r.to_fit(truth.get(r.name, _default(variables[r.name]))) for r in ranges]
+    chi2 = float(np.sum(problem.residuals(np.array(at_truth)) ** 2))
+    return {"excess": chi2 - least, "parameters": len(names)}
 
 
 def _default(variable):
@@ -293,10 +320,18 @@ def coverage_text(rows: list) -> str:
     held = sum(r["band_holds"] for r in rows)
     errors = np.array([100 * r["error"] for r in rows])
     hours = np.mean([r["deposit_hours_in_band"] for r in rows])
+    excess = [r["truth_excess"] for r in rows if r.get("truth_excess")]
+    likelihood = ""
+    if excess:
+        k = excess[0]["parameters"]
+        values = [e["excess"] for e in excess]
+        likelihood = (f"; chi-square at the truth over the optimum of all {k} parameters "
+                      f"{np.mean(values):.3g} on average over {len(values)} seeds (a right "
+                      f"likelihood: {k}), {', '.join(f'{v:.3g}' for v in values)}")
     return (f"{rows[0]['plant']}: the 95 % band of the 30-day energy lost held the truth in "
             f"{held} of {len(rows)} seeds; error at the estimate {np.median(errors):+.2f} % "
             f"median, {errors.min():+.2f} to {errors.max():+.2f} %; true deposit in its band "
-            f"{100 * hours:.0f} % of the hours")
+            f"{100 * hours:.0f} % of the hours{likelihood}")
 
 
 def markdown(rows: list, samples: int) -> str:
