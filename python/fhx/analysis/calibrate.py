@@ -14,6 +14,9 @@ deposit weighed at a cleaning: in the row whose cleaning is 1, it is the deposit
 cleaning). Each measured value is weighted by its uncertainty: `--sigma NAME=VALUE` in the unit of
 that column, or `NAME=VALUE%` relative to each value but never below the column's floor
 (`--sigma-floor NAME=VALUE` in the column's unit; defaults below, DEFAULT_SIGMA and SIGMA_FLOOR).
+A relative sigma is taken of the measured value for the first fit and the scene ranking, then of
+the fitted run's value for a refit from the optimum (:func:`reweighted`: the measured value's
+noise would bias the fit low).
 
 The named parameters (default: turbulence_intensity, separation_adhesion_energy,
 removal_coefficient) are fitted by weighted least squares through the FMU (scipy's

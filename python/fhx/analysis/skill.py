@@ -253,7 +253,9 @@ def truth_excess(fmu, history, measured, sigma, calibration: dict, truth: dict, 
     if test is None or test["not_identified"]:
         return None
     names = posterior["names"]
-    least = min(calibration["residuals"]["chi_square"], test["chi_square_fitted"])
+    # rejected: the calibration is the refit of them all (perhaps in another scene, rescened)
+    least = (calibration["residuals"]["chi_square"] if test["rejected"]
+             else test["chi_square_fitted"])
     ranges = [uncertain_of(n, variables.get(n)) for n in names]
     problem = Problem(fmu, history, measured, sigma, names, ranges,
                       {**calibration["fixed"], "fidelity": int(calibration["fidelity"])}, client)
@@ -390,7 +392,7 @@ def run(args) -> int:
             for seed in args.seeds:
                 rows.append(evaluate(fmu, plant, variables, args.samples, seed=seed,
                                      client=client))
-                print(row_text(rows[-1]) + (f" seed {seed}" if len(args.seeds) > 1 else ""),
+                print((f"seed {seed}: " if len(args.seeds) > 1 else "") + row_text(rows[-1]),
                       flush=True)
     finally:
         close_client(client)
