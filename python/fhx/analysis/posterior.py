@@ -42,8 +42,9 @@ that fit (the carried parameters fitted, and a warning says so). Otherwise the e
 nominal values. A carried parameter that the refit does not identify (the conductivity of a
 dense, thin mat hardly changes the heat: chi-square is flat along it, and least squares stops
 anywhere, often at a bound), or that the end of its plausible range bounds rather than the data
-(its 95 % interval reaches past the range: :func:`bounded_by_the_data`), is not fitted: the test is of the others alone (their refit, one
-degree of freedom each), and it stays a prior, nominal in the estimate, drawn in the band. When
+(its 95 % interval reaches past the range: :func:`bounded_by_the_data`), is not fitted: the test
+is of the others alone (their refit, one degree of freedom each), and it stays a prior, nominal
+in the estimate, drawn in the band. When
 the data reject the nominal mat in a calibration with a scene table (--scenes), every scene is
 refitted with the mat and ranked again (:func:`rescened`): a switch can stand in for a mat the
 data reject. The band is the posterior either way.

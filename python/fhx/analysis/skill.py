@@ -134,11 +134,13 @@ def measure(true: dict, history: History, seed: int, weighed: bool = True):
 
 
 def relative_sigma(sigma: dict) -> dict:
-    """The outputs of ``sigma`` whose SIGMA is relative: name -> (fraction, floor 0), what
-    fhx.analysis.calibrate.reweighted takes (as `fhx calibrate` does for a "X%" --sigma)."""
-    from fhx.analysis.calibrate import relative_fraction
+    """The outputs of ``sigma`` whose SIGMA is relative: name -> (fraction, floor), what
+    fhx.analysis.calibrate.reweighted takes, with `fhx calibrate`'s default floors (SIGMA_FLOOR:
+    far below these plants' sigmas, but a fitted run that predicts 0 gets no zero sigma)."""
+    from fhx.analysis.calibrate import SIGMA_FLOOR, relative_fraction
 
-    return {n: (relative_fraction(SIGMA[n]), 0.0) for n in sigma if relative_fraction(SIGMA[n])}
+    return {n: (relative_fraction(SIGMA[n]), SIGMA_FLOOR[n]) for n in sigma
+            if relative_fraction(SIGMA[n])}
 
 
 def write_measured_csv(path, history: History, measured: dict) -> None:
