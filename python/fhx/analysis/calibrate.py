@@ -104,9 +104,10 @@ def sigma_values(values: np.ndarray, spec: str, factor: float = 1.0, floor: floa
     spec = spec.strip()
     values = np.asarray(values, float)
     try:
-        relative = spec.endswith("%")
+        percent = relative_percent(spec)
+        relative = percent is not None
         if relative:
-            sigma = np.maximum(np.abs(values) * float(spec[:-1]) / 100.0, floor)
+            sigma = np.maximum(np.abs(values) * percent / 100.0, floor)
         else:
             sigma = np.full(values.shape, float(spec) * factor)
     except ValueError:
@@ -119,16 +120,23 @@ def sigma_values(values: np.ndarray, spec: str, factor: float = 1.0, floor: floa
         name = column.split("[")[0].strip() if column else "NAME"
         hint = (f" (a relative sigma of a zero value: give an absolute minimum with --sigma-floor "
                 f"{name}=VALUE, or an absolute --sigma)"
-                if relative and float(spec[:-1]) > 0.0 else "")
+                if relative and percent > 0.0 else "")
         raise CalibrationError(f"{where}: sigma '{spec}' gives the uncertainty {sigma[i]:g} to the "
                                f"value {values[i]:g}: it must be positive{hint}")
     return sigma
 
 
+def relative_percent(spec: str):
+    """The percentage of a relative sigma spec ("1%" -> 1.0), None for an absolute one; raises
+    ValueError when what precedes the % is not a number."""
+    spec = spec.strip()
+    return float(spec[:-1]) if spec.endswith("%") else None
+
+
 def relative_fraction(spec: str):
     """The fraction of a relative sigma spec ("1%" -> 0.01), None for an absolute one."""
-    spec = spec.strip()
-    return float(spec[:-1]) / 100.0 if spec.endswith("%") else None
+    percent = relative_percent(spec)
+    return None if percent is None else percent / 100.0
 
 
 def model_relative_sigma(sigma: dict, relative: dict, fitted: dict) -> dict:
@@ -817,8 +825,8 @@ def run(args) -> int:
                 raise CalibrationError(f"--sigma-floor {n}={floors[n]}: not a number") from None
             sigma[n] = sigma_values(values, specs[n], data.factors[n], floor, data.headers[n],
                                     data.lines, args.measured)
-            if relative_fraction(specs[n]):
-                relative[n] = (relative_fraction(specs[n]), floor)
+            if fraction := relative_fraction(specs[n]):
+                relative[n] = (fraction, floor)
         start = {k: float(v) for k, v in pairs(args.start, "--start").items()}
         if args.proposals != 0 and args.proposals < MIN_PROPOSALS:
             raise CalibrationError(f"--proposals {args.proposals}: 0 (no posterior) or at least "

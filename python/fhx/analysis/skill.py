@@ -139,8 +139,8 @@ def relative_sigma(sigma: dict) -> dict:
     far below these plants' sigmas, but a fitted run that predicts 0 gets no zero sigma)."""
     from fhx.analysis.calibrate import SIGMA_FLOOR, relative_fraction
 
-    return {n: (relative_fraction(SIGMA[n]), SIGMA_FLOOR[n]) for n in sigma
-            if relative_fraction(SIGMA[n])}
+    fractions = {n: relative_fraction(SIGMA[n]) for n in sigma}
+    return {n: (f, SIGMA_FLOOR[n]) for n, f in fractions.items() if f}
 
 
 def write_measured_csv(path, history: History, measured: dict) -> None:
