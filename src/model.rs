@@ -603,6 +603,14 @@ impl ZoneSums {
         }
         piece.mass
     }
+
+    /// Adds a zone that took the step in sub-steps along `path`; returns its end deposit (kg).
+    fn add_path(&mut self, path: &ZonePath) -> f64 {
+        self.on_paths = false;
+        self.leaving += path.passed;
+        self.removed += path.removed;
+        path.end
+    }
 }
 
 impl ZoneBalance {
@@ -1111,12 +1119,9 @@ impl Model {
                     *end = sums.add(&step, &piece, jacobian);
                 } else {
                     let path = step.sub_steps(exchanger, z, h, removal, (piece.mass, jacobian));
-                    sums.on_paths = false;
-                    *end = path.end;
+                    *end = sums.add_path(&path);
                     middle.get_or_insert([0.0; MAX_ZONES])[z] = path.middle;
                     halfway_known |= 1 << z;
-                    sums.leaving += path.passed;
-                    sums.removed += path.removed;
                 }
             }
         }
